@@ -1,0 +1,11 @@
+# sonoservo-ctl. sonoservo_fw_core is pure logic (no OS headers); sonoservo_fw adds the shells.
+add_library(sonoservo_fw_core STATIC src/app/point_controller.cpp src/app/period_stats.cpp)
+target_include_directories(sonoservo_fw_core PUBLIC src)
+target_link_libraries(sonoservo_fw_core PUBLIC sonoservo_protocol PRIVATE sonoservo_flags)
+
+add_library(sonoservo_fw STATIC src/link/controller_link.cpp src/rt/loop_clock.cpp src/ctl_app.cpp)
+target_include_directories(sonoservo_fw PUBLIC src)
+target_link_libraries(sonoservo_fw PUBLIC sonoservo_fw_core sonoservo_protocol_io PRIVATE sonoservo_flags)
+
+add_executable(sonoservo-ctl src/main.cpp)
+target_link_libraries(sonoservo-ctl PRIVATE sonoservo_fw CLI11::CLI11 sonoservo_flags)

@@ -1,0 +1,30 @@
+// sonoservo-ctl: the controller executable.
+#include <CLI/CLI.hpp>
+
+#include "ctl_app.hpp"
+
+int main(int argc, char** argv) {
+  sonoservo::fw::CtlOptions opt;
+  CLI::App app{
+      "sonoservo-ctl: the real-time controller. Listens for authenticated sonoservo frames "
+      "(GOAL, COMMAND, HEARTBEAT) and reports STATE.\nThis build drives a simulated Cartesian "
+      "point robot; joint buses and boards arrive with the controller issue."};
+  app.add_option("--key", opt.key_path, "pre-shared key file (sonoservo keygen), mode 0600")
+      ->required();
+  app.add_option("--listen", opt.listen, "UDP address to listen on, host:port or [v6]:port")
+      ->capture_default_str();
+  double period_us = 1000.0;
+  app.add_option("--period-us", period_us, "control period [us]")
+      ->check(CLI::Range(100.0, 100000.0))
+      ->capture_default_str();
+  app.add_option("--state-hz", opt.state_hz, "STATE telemetry rate [Hz]")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--duration", opt.duration_s, "stop after this many seconds (0: run until signalled)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--port-file", opt.port_file, "write the bound UDP port to this file");
+  app.add_flag("--quiet", opt.quiet, "print nothing but errors");
+  CLI11_PARSE(app, argc, argv);
+  opt.period_ns = static_cast<std::int64_t>(period_us * 1000.0);
+  return sonoservo::fw::run_controller(opt);
+}

@@ -1,0 +1,62 @@
+find_package(GTest REQUIRED)
+find_package(benchmark QUIET)
+
+# Test support shared by the suites (deterministic randomness, golden vector reader).
+add_library(sonoservo_testsupport STATIC support/test_random.cpp support/golden.cpp)
+target_include_directories(sonoservo_testsupport PUBLIC support)
+target_link_libraries(sonoservo_testsupport PUBLIC sonoservo_protocol PRIVATE sonoservo_test_flags)
+target_compile_definitions(sonoservo_testsupport PUBLIC
+  SONOSERVO_VECTORS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/vectors")
+
+function(sonoservo_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sonoservo_testsupport GTest::gtest_main sonoservo_test_flags)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+endfunction()
+
+include(GoogleTest)
+
+sonoservo_test(test_protocol
+  protocol/test_wire.cpp
+  protocol/test_quat.cpp
+  protocol/test_messages.cpp
+  protocol/test_frame.cpp
+  protocol/test_replay_window.cpp
+  protocol/test_endpoint.cpp
+  protocol/test_malformed.cpp
+  protocol/test_roundtrip.cpp
+  protocol/test_stream.cpp
+  protocol/test_golden.cpp)
+
+add_executable(make_golden_vectors vectors/make_golden_vectors.cpp)
+target_link_libraries(make_golden_vectors PRIVATE sonoservo_testsupport sonoservo_test_flags)
+
+sonoservo_test(test_protocol_io
+  protocol/io/test_keyfile.cpp
+  protocol/io/test_udp.cpp
+  protocol/io/test_stream_tcp.cpp)
+target_link_libraries(test_protocol_io PRIVATE sonoservo_protocol_io)
+
+sonoservo_test(test_firmware firmware/test_golden_controller.cpp firmware/test_minimal_controller.cpp)
+target_link_libraries(test_firmware PRIVATE sonoservo_fw)
+
+sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp)
+target_link_libraries(test_host PRIVATE sonoservo_host)
+
+# Cross-process tests: the real executables talking over loopback UDP.
+add_test(NAME integration.demo_closed_loop
+  COMMAND $<TARGET_FILE:sonoservo> demo --ctl $<TARGET_FILE:sonoservo-ctl> --quiet)
+set_tests_properties(integration.demo_closed_loop PROPERTIES TIMEOUT 60)
+add_test(NAME integration.cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl>)
+set_tests_properties(integration.cli PROPERTIES TIMEOUT 60)
+
+if(benchmark_FOUND)
+  add_executable(bench_protocol bench/bench_protocol.cpp)
+  target_link_libraries(bench_protocol PRIVATE sonoservo_protocol_io benchmark::benchmark
+                        sonoservo_test_flags)
+  # Smoke run in the test suite so the bench keeps working; figures come from running it alone.
+  add_test(NAME bench.protocol_smoke COMMAND bench_protocol --smoke)
+  set_tests_properties(bench.protocol_smoke PROPERTIES TIMEOUT 120)
+endif()

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Command-line behaviour of the real executables: key files, refusals, --help.
+# Usage: cli_test.sh SONOSERVO SONOSERVO_CTL
+set -u
+sonoservo=$1
+ctl=$2
+dir=$(mktemp -d /tmp/sonoservo-cli-XXXXXX)
+trap 'rm -rf "$dir"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "ok: $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL: $1"; }
+expect_fail_with() {  # name, text expected in stderr, command...
+  local name=$1 text=$2
+  shift 2
+  local out
+  if out=$(timeout 10 "$@" 2>&1); then bad "$name (exit 0)"; return; fi
+  if grep -qF -- "$text" <<<"$out"; then ok "$name"; else bad "$name: got: $out"; fi
+}
+
+"$sonoservo" keygen "$dir/k" >/dev/null && ok "keygen writes a key" || bad "keygen"
+mode=$(stat -c %a "$dir/k")
+[ "$mode" = 600 ] && ok "key mode 0600" || bad "key mode is $mode"
+[ "$(tr -d '\n' <"$dir/k" | wc -c)" = 64 ] && ok "key is 64 hex digits" || bad "key size"
+expect_fail_with "keygen refuses to overwrite" "already exists" "$sonoservo" keygen "$dir/k"
+"$sonoservo" keygen --force "$dir/k" >/dev/null && ok "keygen --force replaces" || bad "keygen --force"
+
+expect_fail_with "ctl refuses a missing key" "does not exist" "$ctl" --key "$dir/none"
+cp "$dir/k" "$dir/open" && chmod 644 "$dir/open"
+expect_fail_with "ctl refuses a group/other-readable key" "too open" "$ctl" --key "$dir/open"
+printf 'abcd\n' >"$dir/short" && chmod 600 "$dir/short"
+expect_fail_with "ctl refuses a wrong-size key" "wrong size" "$ctl" --key "$dir/short"
+expect_fail_with "ctl refuses a bad listen address" "--listen" "$ctl" --key "$dir/k" --listen "127.0.0.1:99999"
+
+if timeout 10 "$ctl" --key "$dir/k" --listen 127.0.0.1:0 --duration 0.3 --quiet; then
+  ok "ctl runs for --duration and exits 0"
+else
+  bad "ctl --duration"
+fi
+
+for cmd in "$sonoservo --help" "$sonoservo keygen --help" "$sonoservo demo --help" "$ctl --help"; do
+  if $cmd >/dev/null 2>&1; then ok "$cmd"; else bad "$cmd"; fi
+done
+expect_fail_with "unknown subcommand refused" "" "$sonoservo" frobnicate
+
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]
