@@ -14,6 +14,7 @@ target_link_libraries(sonoservo_protocol PUBLIC PkgConfig::SODIUM PRIVATE sonose
 
 # Thin OS shell shared by firmware and host: key files and UDP sockets (POSIX).
 add_library(sonoservo_protocol_io STATIC
+  io/src/errno_text.cpp
   io/src/keyfile.cpp
   io/src/udp.cpp)
 target_include_directories(sonoservo_protocol_io PUBLIC io/include)

@@ -34,8 +34,8 @@ target_link_libraries(make_golden_vectors PRIVATE sonoservo_testsupport sonoserv
 sonoservo_test(test_protocol_io
   protocol/io/test_keyfile.cpp
   protocol/io/test_udp.cpp
-  protocol/io/test_stream_tcp.cpp)
-target_link_libraries(test_protocol_io PRIVATE sonoservo_protocol_io)
+  protocol/io/test_stream_transports.cpp)
+target_link_libraries(test_protocol_io PRIVATE sonoservo_protocol_io util)
 
 sonoservo_test(test_firmware firmware/test_golden_controller.cpp firmware/test_minimal_controller.cpp)
 target_link_libraries(test_firmware PRIVATE sonoservo_fw)

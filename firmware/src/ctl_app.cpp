@@ -16,7 +16,9 @@ namespace sonoservo::fw {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_signal(int /*sig*/) { g_stop = 1; }
+extern "C" void on_signal(int /*sig*/) {
+  g_stop = 1;
+}
 
 constexpr std::size_t kMaxFramesPerCycle = 32;
 
@@ -72,8 +74,7 @@ int run_controller(const CtlOptions& opt) {
   PeriodStats stats;
   Inbox inbox;
   LoopClock clock(opt.period_ns);
-  const auto state_every =
-      static_cast<std::int64_t>(opt.state_hz > 0 ? 1e9 / opt.state_hz : 1e18);
+  const auto state_every = static_cast<std::int64_t>(opt.state_hz > 0 ? 1e9 / opt.state_hz : 1e18);
   clock.start();
   const std::int64_t t0 = LoopClock::now_ns();
   std::int64_t prev = t0;
@@ -140,7 +141,9 @@ int run_controller(const CtlOptions& opt) {
         e.active_faults = faults;
         e.code = static_cast<protocol::FaultCode>(bit);
         e.raised = (faults & m) != 0;
-        e.reaction = protocol::Reaction::kHold;
+        // The stand-in controller's reactions: a dead link stops and disables, the rest hold.
+        e.reaction = e.code == protocol::FaultCode::kLinkDead ? protocol::Reaction::kDisable
+                                                              : protocol::Reaction::kHold;
         link.send(e, now);
       }
       reported_faults = faults;
@@ -160,6 +163,8 @@ int run_controller(const CtlOptions& opt) {
   if (!opt.quiet) {
     const auto& c = link.endpoint().counters();
     const auto l = stats.snapshot();
+    const std::uint64_t malformed = c.rx_short + c.rx_long + c.rx_bad_magic + c.rx_bad_version +
+                                    c.rx_bad_length + c.rx_bad_field;
     std::fprintf(stderr,
                  "sonoservo-ctl: stopped after %llu cycles, %u overruns; rx %llu accepted, %llu "
                  "bad mac, %llu replay, %llu no-session, %llu malformed\n",
@@ -168,9 +173,7 @@ int run_controller(const CtlOptions& opt) {
                  static_cast<unsigned long long>(c.rx_bad_mac),
                  static_cast<unsigned long long>(c.rx_replay),
                  static_cast<unsigned long long>(c.rx_no_session),
-                 static_cast<unsigned long long>(c.rx_short + c.rx_long + c.rx_bad_magic +
-                                                 c.rx_bad_version + c.rx_bad_length +
-                                                 c.rx_bad_field));
+                 static_cast<unsigned long long>(malformed));
   }
   return 0;
 }

@@ -9,10 +9,10 @@ namespace sonoservo::fw {
 struct CtlOptions {
   std::string key_path;
   std::string listen = "127.0.0.1:47800";
-  std::int64_t period_ns = 1'000'000;   ///< control period [ns]
-  double state_hz = 50.0;               ///< STATE telemetry rate [Hz]
-  double duration_s = 0.0;              ///< stop after this long, 0 = until SIGINT/SIGTERM
-  std::string port_file;                ///< write the bound UDP port here once listening
+  std::int64_t period_ns = 1'000'000;  ///< control period [ns]
+  double state_hz = 50.0;              ///< STATE telemetry rate [Hz]
+  double duration_s = 0.0;             ///< stop after this long, 0 = until SIGINT/SIGTERM
+  std::string port_file;               ///< write the bound UDP port here once listening
   bool quiet = false;
 };
 

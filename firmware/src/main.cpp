@@ -1,9 +1,12 @@
 // sonoservo-ctl: the controller executable.
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 
 #include "ctl_app.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   sonoservo::fw::CtlOptions opt;
   CLI::App app{
       "sonoservo-ctl: the real-time controller. Listens for authenticated sonoservo frames "
@@ -20,11 +23,22 @@ int main(int argc, char** argv) {
   app.add_option("--state-hz", opt.state_hz, "STATE telemetry rate [Hz]")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
-  app.add_option("--duration", opt.duration_s, "stop after this many seconds (0: run until signalled)")
+  app.add_option("--duration", opt.duration_s,
+                 "stop after this many seconds (0: run until signalled)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--port-file", opt.port_file, "write the bound UDP port to this file");
   app.add_flag("--quiet", opt.quiet, "print nothing but errors");
   CLI11_PARSE(app, argc, argv);
   opt.period_ns = static_cast<std::int64_t>(period_us * 1000.0);
   return sonoservo::fw::run_controller(opt);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
 }

@@ -9,6 +9,8 @@ namespace sonoservo::protocol {
 namespace {
 
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::min();
+// The host opens a new session once it has sent this many frames in the current one.
+constexpr std::uint32_t kReopenSeq = 0xFFFF0000U;
 
 Direction own_direction(Role r) {
   return r == Role::kHost ? Direction::kHostToController : Direction::kControllerToHost;
@@ -25,14 +27,16 @@ bool role_sends(Role r, MsgType t) {
 }  // namespace
 
 Endpoint::Endpoint(Role role, const Key& psk, const EndpointConfig& cfg, RandomSource rng)
-    : role_(role),
-      psk_(psk),
+    : hs_tx_(derive_handshake_key(psk, own_direction(role))),
+      hs_rx_(derive_handshake_key(psk, peer_direction(role))),
       cfg_(cfg),
       rng_(rng),
-      hs_tx_(derive_handshake_key(psk, own_direction(role))),
-      hs_rx_(derive_handshake_key(psk, peer_direction(role))),
-      last_rx_ns_(kNever) {
-  want_hello_ = role == Role::kHost;
+      last_rx_ns_(kNever),
+      psk_(psk),
+      role_(role),
+      want_hello_(role == Role::kHost) {
+  // Idempotent and thread safe; selects libsodium's fastest BLAKE2b and seeds its RNG.
+  (void)crypto_init();
 }
 
 void Endpoint::fill_random(std::span<std::uint8_t> out) {
@@ -54,26 +58,53 @@ void Endpoint::open_session(Session& s, std::uint32_t id, const Nonce& host_nonc
 
 void Endpoint::count(RxError e) {
   switch (e) {
-    case RxError::kNone: ++counters_.rx_accepted; break;
-    case RxError::kShort: ++counters_.rx_short; break;
-    case RxError::kLong: ++counters_.rx_long; break;
-    case RxError::kBadMagic: ++counters_.rx_bad_magic; break;
-    case RxError::kBadVersion: ++counters_.rx_bad_version; break;
-    case RxError::kBadLength: ++counters_.rx_bad_length; break;
-    case RxError::kBadMac: ++counters_.rx_bad_mac; break;
-    case RxError::kNoSession: ++counters_.rx_no_session; break;
-    case RxError::kReplay: ++counters_.rx_replay; break;
-    case RxError::kTooOld: ++counters_.rx_too_old; break;
-    case RxError::kWrongDirection: ++counters_.rx_wrong_direction; break;
-    case RxError::kUnknownType: ++counters_.rx_unknown_type; break;
-    case RxError::kBadField: ++counters_.rx_bad_field; break;
-    case RxError::kStaleHandshake: ++counters_.rx_stale_handshake; break;
+    case RxError::kNone:
+      ++counters_.rx_accepted;
+      break;
+    case RxError::kShort:
+      ++counters_.rx_short;
+      break;
+    case RxError::kLong:
+      ++counters_.rx_long;
+      break;
+    case RxError::kBadMagic:
+      ++counters_.rx_bad_magic;
+      break;
+    case RxError::kBadVersion:
+      ++counters_.rx_bad_version;
+      break;
+    case RxError::kBadLength:
+      ++counters_.rx_bad_length;
+      break;
+    case RxError::kBadMac:
+      ++counters_.rx_bad_mac;
+      break;
+    case RxError::kNoSession:
+      ++counters_.rx_no_session;
+      break;
+    case RxError::kReplay:
+      ++counters_.rx_replay;
+      break;
+    case RxError::kTooOld:
+      ++counters_.rx_too_old;
+      break;
+    case RxError::kWrongDirection:
+      ++counters_.rx_wrong_direction;
+      break;
+    case RxError::kUnknownType:
+      ++counters_.rx_unknown_type;
+      break;
+    case RxError::kBadField:
+      ++counters_.rx_bad_field;
+      break;
+    case RxError::kStaleHandshake:
+      ++counters_.rx_stale_handshake;
+      break;
   }
 }
 
-SendResult Endpoint::finish(std::uint8_t type, std::size_t payload_len,
-                              std::uint32_t session_id, std::uint32_t& seq, const MacKey& key,
-                              std::span<std::uint8_t> out) {
+SendResult Endpoint::finish(std::uint8_t type, std::size_t payload_len, std::uint32_t session_id,
+                            std::uint32_t& seq, const MacKey& key, std::span<std::uint8_t> out) {
   SendResult r;
   if (seq == std::numeric_limits<std::uint32_t>::max()) {
     r.error = SendError::kSeqExhausted;
@@ -89,9 +120,8 @@ SendResult Endpoint::finish(std::uint8_t type, std::size_t payload_len,
   return r;
 }
 
-SendResult Endpoint::seal_message(const Message& m, std::uint32_t session_id,
-                                  std::uint32_t& seq, const MacKey& key,
-                                  std::span<std::uint8_t> out) {
+SendResult Endpoint::seal_message(const Message& m, std::uint32_t session_id, std::uint32_t& seq,
+                                  const MacKey& key, std::span<std::uint8_t> out) {
   SendResult r;
   if (out.size() < kMaxFrame) {
     r.error = SendError::kBufferTooSmall;
@@ -134,7 +164,9 @@ std::size_t Endpoint::in_session_nack(const Header& h, std::span<const std::uint
   if (role_ != Role::kController || reply.size() < kMaxFrame) return 0;
   Nack n;
   // GOAL and COMMAND both carry their id in the first four payload bytes.
-  if (payload.size() >= 4) n.request_id = load_u32(payload.data());
+  const bool has_id = h.type == static_cast<std::uint8_t>(MsgType::kGoal) ||
+                      h.type == static_cast<std::uint8_t>(MsgType::kCommand);
+  if (has_id && payload.size() >= 4) n.request_id = load_u32(payload.data());
   if (h.type == static_cast<std::uint8_t>(MsgType::kCommand) && payload.size() >= 5) {
     n.command = payload[4];
   }
@@ -157,11 +189,16 @@ RxResult Endpoint::receive(std::span<const std::uint8_t> frame, std::int64_t now
   };
 
   switch (check_datagram(frame, r.header)) {
-    case FrameError::kNone: break;
-    case FrameError::kShort: return done(RxError::kShort);
-    case FrameError::kLong: return done(RxError::kLong);
-    case FrameError::kBadMagic: return done(RxError::kBadMagic);
-    case FrameError::kBadLength: return done(RxError::kBadLength);
+    case FrameError::kNone:
+      break;
+    case FrameError::kShort:
+      return done(RxError::kShort);
+    case FrameError::kLong:
+      return done(RxError::kLong);
+    case FrameError::kBadMagic:
+      return done(RxError::kBadMagic);
+    case FrameError::kBadLength:
+      return done(RxError::kBadLength);
     case FrameError::kBadVersion:
       r.reply_len = unauth_reply(Reason::kUnsupportedVersion, r.header, now_ns, reply);
       return done(RxError::kBadVersion);
@@ -186,20 +223,22 @@ RxResult Endpoint::receive(std::span<const std::uint8_t> frame, std::int64_t now
     }
     if (!verify_frame(frame, s->rx)) return done(RxError::kBadMac);
     switch (s->window.check(h.seq)) {
-      case ReplayVerdict::kFresh: break;
+      case ReplayVerdict::kFresh:
+        break;
       case ReplayVerdict::kReordered:
         r.reordered = true;
         ++counters_.rx_reordered;
         break;
-      case ReplayVerdict::kDuplicate: return done(RxError::kReplay);
+      case ReplayVerdict::kDuplicate:
+        return done(RxError::kReplay);
       case ReplayVerdict::kTooOld:
-      case ReplayVerdict::kInvalid: return done(RxError::kTooOld);
+      case ReplayVerdict::kInvalid:
+        return done(RxError::kTooOld);
     }
     s->window.accept(h.seq);
     if (via_pending) {
       // The host proved it holds the keys of the session we offered: make it the session.
       session_ = pending_session_;
-      s = &session_;
       active_ = true;
       pending_ = false;
       r.session_opened = true;
@@ -249,6 +288,15 @@ RxResult Endpoint::receive(std::span<const std::uint8_t> frame, std::int64_t now
 
 void Endpoint::handle_hello(const Hello& m, std::span<std::uint8_t> reply, RxResult& r) {
   if (reply.size() < kMaxFrame) return;
+  // The session speaks the highest version both sides know.
+  const std::uint8_t version = std::min(m.version_max, kVersionMax);
+  if (version < std::max(m.version_min, kVersionMin)) {
+    Nack n;
+    n.ref_type = static_cast<std::uint8_t>(MsgType::kHello);
+    n.reason = Reason::kUnsupportedVersion;
+    r.reply_len = seal_message(n, 0, hs_seq_, hs_tx_, reply).len;
+    return;
+  }
   // A retransmitted HELLO (same nonce) gets the same WELCOME, so a slow link converges.
   if (!pending_ || m.host_nonce != pending_host_nonce_) {
     Welcome w;
@@ -259,7 +307,7 @@ void Endpoint::handle_hello(const Hello& m, std::span<std::uint8_t> reply, RxRes
     } while (w.session_id == 0 || (active_ && w.session_id == session_.id));
     w.host_nonce = m.host_nonce;
     fill_random(w.controller_nonce);
-    w.version = kVersionMax;
+    w.version = version;
     w.n_joints = cfg_.n_joints;
     w.board_id = cfg_.board_id;
     open_session(pending_session_, w.session_id, w.host_nonce, w.controller_nonce);
@@ -273,6 +321,11 @@ void Endpoint::handle_hello(const Hello& m, std::span<std::uint8_t> reply, RxRes
 void Endpoint::handle_welcome(const Welcome& m, std::int64_t now_ns, RxResult& r) {
   if (!hello_outstanding_ || m.host_nonce != hello_nonce_) {
     r.error = RxError::kStaleHandshake;
+    return;
+  }
+  if (m.version < kVersionMin || m.version > kVersionMax) {
+    // The controller chose a version we never offered: do not open the session.
+    r.error = RxError::kBadVersion;
     return;
   }
   open_session(session_, m.session_id, m.host_nonce, m.controller_nonce);
@@ -290,12 +343,13 @@ void Endpoint::handle_welcome(const Welcome& m, std::int64_t now_ns, RxResult& r
 void Endpoint::handle_heartbeat(const Heartbeat& m, std::int64_t now_ns) {
   peer_hb_time_ns_ = m.time_ns;
   peer_hb_rx_ns_ = now_ns;
-  if (m.echo_time_ns != 0) {
-    const std::int64_t rtt = now_ns - m.echo_time_ns - static_cast<std::int64_t>(m.echo_hold_ns);
-    if (rtt >= 0) {
-      rtt_ns_ = rtt;
-      clock_offset_ns_ = m.time_ns - (now_ns - rtt / 2);
-    }
+  // Both times are non-negative (validated) and the echo is one of our own send times, so the
+  // differences below cannot overflow; an echo from the future is ignored.
+  if (m.echo_time_ns == 0 || m.echo_time_ns > now_ns) return;
+  const std::int64_t rtt = now_ns - m.echo_time_ns - static_cast<std::int64_t>(m.echo_hold_ns);
+  if (rtt >= 0) {
+    rtt_ns_ = rtt;
+    clock_offset_ns_ = m.time_ns - (now_ns - rtt / 2);
   }
 }
 
@@ -322,7 +376,9 @@ std::size_t Endpoint::poll(std::int64_t now_ns, std::span<std::uint8_t> out) {
   if (out.size() < kMaxFrame) return 0;
   if (role_ == Role::kHost) {
     const bool silent = active_ && now_ns - last_rx_ns_ > cfg_.link_timeout_ns;
-    if (silent && !want_hello_) reconnect();
+    // Re-open well before the sequence numbers run out, while the old session still works.
+    const bool worn = active_ && session_.tx_seq >= kReopenSeq;
+    if ((silent || worn) && !want_hello_) reconnect();
     if (want_hello_ || !active_) {
       if (!hello_outstanding_) {
         fill_random(hello_nonce_);
@@ -345,9 +401,10 @@ std::size_t Endpoint::poll(std::int64_t now_ns, std::span<std::uint8_t> out) {
   hb.echo_time_ns = peer_hb_time_ns_;
   if (peer_hb_time_ns_ != 0) {
     const std::int64_t hold = now_ns - peer_hb_rx_ns_;
-    hb.echo_hold_ns = hold < 0                                       ? 0U
-                      : hold > std::numeric_limits<std::uint32_t>::max() ? 0xFFFFFFFFU
-                                                                       : static_cast<std::uint32_t>(hold);
+    hb.echo_hold_ns = hold < 0 ? 0U
+                      : hold > std::numeric_limits<std::uint32_t>::max()
+                          ? 0xFFFFFFFFU
+                          : static_cast<std::uint32_t>(hold);
   }
   hb.status = status_;
   hb_due_now_ = false;

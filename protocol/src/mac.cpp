@@ -38,7 +38,9 @@ namespace {
 constexpr char kLabelH2C[] = "sonoservo/v1/h2c";
 constexpr char kLabelC2H[] = "sonoservo/v1/c2h";
 
-const char* label(Direction d) { return d == Direction::kHostToController ? kLabelH2C : kLabelC2H; }
+const char* label(Direction d) {
+  return d == Direction::kHostToController ? kLabelH2C : kLabelC2H;
+}
 }  // namespace
 
 Key derive_handshake_key(const Key& psk, Direction dir) {
@@ -71,8 +73,12 @@ Key derive_session_key(const Key& psk, Direction dir, const Nonce& host_nonce,
   return out;
 }
 
-void random_bytes(std::span<std::uint8_t> out) { randombytes_buf(out.data(), out.size()); }
+void random_bytes(std::span<std::uint8_t> out) {
+  randombytes_buf(out.data(), out.size());
+}
 
-bool crypto_init() { return sodium_init() >= 0; }
+bool crypto_init() {
+  return sodium_init() >= 0;
+}
 
 }  // namespace sonoservo::protocol

@@ -19,7 +19,9 @@ constexpr std::size_t kStateFixed = 72;
 constexpr std::size_t kFaultSize = 20;
 constexpr float kMaxSpeedMmS = 6553.5F;
 
-constexpr CodecResult fail(Reason r, std::uint16_t field) { return CodecResult{r, field}; }
+constexpr CodecResult fail(Reason r, std::uint16_t field) {
+  return CodecResult{r, field};
+}
 
 CodecResult check_position(std::span<const float> v, std::uint16_t field) {
   for (float x : v) {
@@ -56,7 +58,8 @@ bool args_ok(CommandCode code, std::uint8_t n) {
 // ---- validation shared by encoder and decoder -------------------------------------------------
 
 CodecResult validate(const Hello& m) {
-  if (m.version_min == 0 || m.version_min > m.version_max) return fail(Reason::kOutOfRange, 1);
+  if (m.version_min == 0) return fail(Reason::kOutOfRange, 1);
+  if (m.version_min > m.version_max) return fail(Reason::kOutOfRange, 2);
   return {};
 }
 CodecResult validate(const Welcome& m) {
@@ -65,8 +68,15 @@ CodecResult validate(const Welcome& m) {
   if (m.n_joints > kMaxJoints) return fail(Reason::kOutOfRange, 4);
   return {};
 }
-CodecResult validate(const Heartbeat& /*m*/) { return {}; }
+// Timestamps are readings of a monotonic clock: never negative. (Receivers subtract them; a
+// negative value would let a peer overflow that arithmetic.)
+CodecResult validate(const Heartbeat& m) {
+  if (m.time_ns < 0) return fail(Reason::kOutOfRange, 0);
+  if (m.echo_time_ns < 0) return fail(Reason::kOutOfRange, 1);
+  return {};
+}
 CodecResult validate(const Goal& m) {
+  if (m.sample_time_ns < 0) return fail(Reason::kOutOfRange, 1);
   if (static_cast<std::uint8_t>(m.frame) >= kFrameIdCount) return fail(Reason::kUnknownFrame, 2);
   if (auto r = check_position(m.position_mm, 4); !r.ok()) return r;
   if (m.has_orientation) {
@@ -101,10 +111,12 @@ CodecResult validate(const Ack& m) {
   return {};
 }
 CodecResult validate(const Nack& m) {
-  if (m.version_min == 0 || m.version_min > m.version_max) return fail(Reason::kOutOfRange, 7);
+  if (m.version_min == 0) return fail(Reason::kOutOfRange, 7);
+  if (m.version_min > m.version_max) return fail(Reason::kOutOfRange, 8);
   return {};
 }
 CodecResult validate(const State& m) {
+  if (m.time_ns < 0) return fail(Reason::kOutOfRange, 0);
   if (static_cast<std::uint8_t>(m.mode) > kModeMax) return fail(Reason::kOutOfRange, 3);
   if ((m.flags & state_flags::kReserved) != 0) return fail(Reason::kReservedBits, 4);
   if (m.n_joints > kMaxJoints) return fail(Reason::kOutOfRange, 5);
@@ -120,6 +132,7 @@ CodecResult validate(const State& m) {
   return {};
 }
 CodecResult validate(const FaultEvent& m) {
+  if (m.time_ns < 0) return fail(Reason::kOutOfRange, 0);
   if (!std::isfinite(m.value)) return fail(Reason::kNotFinite, 2);
   if (static_cast<std::uint8_t>(m.code) >= kFaultCodeCount) return fail(Reason::kOutOfRange, 3);
   if (static_cast<std::uint8_t>(m.reaction) > 3) return fail(Reason::kOutOfRange, 4);
@@ -266,8 +279,8 @@ CodecResult read(Reader& r, Goal& m) {
   for (float& v : m.position_mm) v = r.f32();
   PackedQuat pq;
   for (std::int16_t& v : pq.small) v = r.i16();
-  pq.dropped_index =
-      static_cast<std::uint8_t>((flags & goal_flags::kQuatIndexMask) >> goal_flags::kQuatIndexShift);
+  pq.dropped_index = static_cast<std::uint8_t>((flags & goal_flags::kQuatIndexMask) >>
+                                               goal_flags::kQuatIndexShift);
   m.speed_limit_mm_s = static_cast<float>(r.u16()) * 0.1F;
   if (m.has_orientation) {
     if (auto reason = unpack_quat(pq, m.orientation_wxyz); reason != Reason::kNone) {
@@ -289,7 +302,8 @@ CodecResult read(Reader& r, Command& m, std::size_t payload_size) {
   m.arg_count = r.u8();
   if (r.u16() != 0) return fail(Reason::kReservedBits, 3);
   if (m.arg_count > kMaxCommandArgs) return fail(Reason::kBadArguments, 2);
-  if (payload_size != kCommandFixed + 4U * m.arg_count) return fail(Reason::kBadLength, 2);
+  if (payload_size != kCommandFixed + std::size_t{4} * m.arg_count)
+    return fail(Reason::kBadLength, 2);
   for (std::size_t i = 0; i < m.arg_count; ++i) m.args[i] = r.f32();
   return validate(m);
 }
@@ -329,7 +343,7 @@ CodecResult read(Reader& r, State& m, std::size_t payload_size) {
   m.n_joints = r.u8();
   if (r.u8() != 0) return fail(Reason::kReservedBits, 6);
   if (m.n_joints > kMaxJoints) return fail(Reason::kOutOfRange, 5);
-  if (payload_size != kStateFixed + 8U * m.n_joints) return fail(Reason::kBadLength, 5);
+  if (payload_size != kStateFixed + std::size_t{8} * m.n_joints) return fail(Reason::kBadLength, 5);
   for (float& v : m.tip_position_mm) v = r.f32();
   for (float& v : m.tip_orientation_wxyz) v = r.f32();
   m.loop.period_p50_ns = r.u32();
@@ -361,15 +375,23 @@ CodecResult read(Reader& r, FaultEvent& m) {
 // Exact payload size of fixed-size types; 0 for the variable-size COMMAND and STATE.
 std::size_t fixed_size(MsgType t) {
   switch (t) {
-    case MsgType::kHello: return kHelloSize;
-    case MsgType::kWelcome: return kWelcomeSize;
-    case MsgType::kHeartbeat: return kHeartbeatSize;
-    case MsgType::kGoal: return kGoalSize;
-    case MsgType::kAck: return kAckSize;
-    case MsgType::kNack: return kNackSize;
-    case MsgType::kFault: return kFaultSize;
+    case MsgType::kHello:
+      return kHelloSize;
+    case MsgType::kWelcome:
+      return kWelcomeSize;
+    case MsgType::kHeartbeat:
+      return kHeartbeatSize;
+    case MsgType::kGoal:
+      return kGoalSize;
+    case MsgType::kAck:
+      return kAckSize;
+    case MsgType::kNack:
+      return kNackSize;
+    case MsgType::kFault:
+      return kFaultSize;
     case MsgType::kCommand:
-    case MsgType::kState: return 0;
+    case MsgType::kState:
+      return 0;
   }
   return 0;
 }
@@ -452,15 +474,24 @@ CodecResult decode_payload(std::uint8_t type, std::span<const std::uint8_t> payl
   }
   Reader r(payload);
   switch (t) {
-    case MsgType::kHello: return read(r, out.emplace<Hello>());
-    case MsgType::kWelcome: return read(r, out.emplace<Welcome>());
-    case MsgType::kHeartbeat: return read(r, out.emplace<Heartbeat>());
-    case MsgType::kGoal: return read(r, out.emplace<Goal>());
-    case MsgType::kCommand: return read(r, out.emplace<Command>(), payload.size());
-    case MsgType::kAck: return read(r, out.emplace<Ack>());
-    case MsgType::kNack: return read(r, out.emplace<Nack>());
-    case MsgType::kState: return read(r, out.emplace<State>(), payload.size());
-    case MsgType::kFault: return read(r, out.emplace<FaultEvent>());
+    case MsgType::kHello:
+      return read(r, out.emplace<Hello>());
+    case MsgType::kWelcome:
+      return read(r, out.emplace<Welcome>());
+    case MsgType::kHeartbeat:
+      return read(r, out.emplace<Heartbeat>());
+    case MsgType::kGoal:
+      return read(r, out.emplace<Goal>());
+    case MsgType::kCommand:
+      return read(r, out.emplace<Command>(), payload.size());
+    case MsgType::kAck:
+      return read(r, out.emplace<Ack>());
+    case MsgType::kNack:
+      return read(r, out.emplace<Nack>());
+    case MsgType::kState:
+      return read(r, out.emplace<State>(), payload.size());
+    case MsgType::kFault:
+      return read(r, out.emplace<FaultEvent>());
   }
   return fail(Reason::kOutOfRange, 0xFFFF);
 }

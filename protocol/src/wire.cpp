@@ -29,7 +29,9 @@ void Writer::u64(std::uint64_t v) {
     for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
   }
 }
-void Writer::f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+void Writer::f32(float v) {
+  u32(std::bit_cast<std::uint32_t>(v));
+}
 void Writer::bytes(std::span<const std::uint8_t> b) {
   if (b.empty()) return;
   if (auto* p = reserve(b.size())) std::memcpy(p, b.data(), b.size());
@@ -64,7 +66,9 @@ std::uint64_t Reader::u64() {
   for (int i = 7; i >= 0; --i) v = (v << 8) | p[i];
   return v;
 }
-float Reader::f32() { return std::bit_cast<float>(u32()); }
+float Reader::f32() {
+  return std::bit_cast<float>(u32());
+}
 void Reader::bytes(std::span<std::uint8_t> out) {
   if (out.empty()) return;
   const auto* p = take(out.size());

@@ -85,7 +85,8 @@ void BM_GoalVerifyDecode(benchmark::State& state) {
   std::vector<std::size_t> lens(kBatch);
   std::uint32_t id = 0;
   auto refill = [&] {
-    for (std::size_t i = 0; i < kBatch; ++i) lens[i] = p.host.send(sample_goal(++id), 0, frames[i]).len;
+    for (std::size_t i = 0; i < kBatch; ++i)
+      lens[i] = p.host.send(sample_goal(++id), 0, frames[i]).len;
   };
   refill();
   std::size_t next = 0;
@@ -103,7 +104,8 @@ void BM_GoalVerifyDecode(benchmark::State& state) {
     ++next;
     benchmark::DoNotOptimize(r.message);
   }
-  if (accepted != static_cast<std::size_t>(state.iterations())) state.SkipWithError("frame refused");
+  if (accepted != static_cast<std::size_t>(state.iterations()))
+    state.SkipWithError("frame refused");
 }
 BENCHMARK(BM_GoalVerifyDecode);
 
@@ -132,7 +134,8 @@ struct Child {
   protocol_io::Address from;
   std::size_t n = 0;
   while (s.wait_readable(20000)) {
-    while (s.receive(buf, n, from) == protocol_io::IoStatus::kOk) s.send(std::span(buf.data(), n), from);
+    while (s.receive(buf, n, from) == protocol_io::IoStatus::kOk)
+      s.send(std::span(buf.data(), n), from);
   }
   _exit(0);
 }
@@ -220,7 +223,8 @@ struct Client {
     std::size_t n = 0;
     while (wait_reply(n)) {
       const auto r = ep.receive(std::span(in.data(), n), now_ns(), scratch);
-      if (r.ok() && std::holds_alternative<Ack>(r.message)) return std::get<Ack>(r.message).request_id == id;
+      if (r.ok() && std::holds_alternative<Ack>(r.message))
+        return std::get<Ack>(r.message).request_id == id;
     }
     return false;
   }
@@ -287,7 +291,8 @@ void interleaved_ratio(int samples) {
   std::printf("\nround trip over loopback UDP, %zu interleaved samples:\n", tr.size());
   std::printf("  raw UDP echo (64 B each way)      median %8.2f us\n", mr / 1e3);
   std::printf("  GOAL -> ACK (sealed, verified)    median %8.2f us\n", ma / 1e3);
-  std::printf("  ratio authenticated / raw         %8.3f  (target <= 1.3)\n", mr > 0 ? ma / mr : 0.0);
+  std::printf("  ratio authenticated / raw         %8.3f  (target <= 1.3)\n",
+              mr > 0 ? ma / mr : 0.0);
 }
 
 }  // namespace

@@ -50,11 +50,16 @@ TEST(GoldenController, AnswersAndDecodesTheRecordedConversation) {
       // Frames the controller originates: make the firmware send them and compare the bytes.
       // (WELCOME and the NACKs are replies, checked where their trigger is processed.)
       bool sent = true;
-      if (f.name == "ctl_heartbeat") link.tick(f.time_ns);
-      else if (f.name == "ack_startup") sent = link.send(test::golden_ack(), f.time_ns);
-      else if (f.name == "state") sent = link.send(test::golden_state(), f.time_ns);
-      else if (f.name == "fault") sent = link.send(test::golden_fault(), f.time_ns);
-      else continue;
+      if (f.name == "ctl_heartbeat")
+        link.tick(f.time_ns);
+      else if (f.name == "ack_startup")
+        sent = link.send(test::golden_ack(), f.time_ns);
+      else if (f.name == "state")
+        sent = link.send(test::golden_state(), f.time_ns);
+      else if (f.name == "fault")
+        sent = link.send(test::golden_fault(), f.time_ns);
+      else
+        continue;
       ASSERT_TRUE(sent) << f.name;
       EXPECT_EQ(test::to_hex(reply_bytes()), want) << f.name;
       continue;

@@ -3,9 +3,11 @@
 // authentication and reaches the payload decoder and its field checks.
 //   byte 0: bit 7 = direction (0 host→controller, 1 controller→host), bits 0-6 pick the type
 //   rest:   payload bytes (at most kMaxPayload)
-// Oracle: whatever the receiver accepts must re-encode to the same bytes (messages with a
-// packed quaternion: to bytes that decode to the same message), so decoder and encoder agree
-// on what is valid.
+// Oracle: whatever the receiver accepts, the encoder accepts too, and it re-encodes to the same
+// bytes. GOAL's packed quaternion may re-pack differently (when two components tie, either may
+// be dropped), so for GOAL the re-decoded message must equal the first one, with the
+// orientation the same rotation to within the packing resolution.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -42,10 +44,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (type == static_cast<std::uint8_t>(MsgType::kGoal)) {
     Message back;
     sonoservo::fuzz::require(decode_payload(type, std::span(again.data(), n), back).ok());
-    std::array<std::uint8_t, kMaxPayload> third{};
-    std::size_t n3 = 0;
-    sonoservo::fuzz::require(encode_payload(back, third, n3).ok() && n3 == n &&
-                             std::memcmp(third.data(), again.data(), n) == 0);
+    const Goal& a = std::get<Goal>(r.message);
+    const Goal& b = std::get<Goal>(back);
+    sonoservo::fuzz::require(
+        a.goal_id == b.goal_id && a.sample_time_ns == b.sample_time_ns && a.frame == b.frame &&
+        a.target_valid == b.target_valid && a.has_orientation == b.has_orientation &&
+        a.position_mm == b.position_mm && a.speed_limit_mm_s == b.speed_limit_mm_s);
+    double dm = 0.0, dp = 0.0;  // chord distance between q and ±q'
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double x = a.orientation_wxyz[i], y = b.orientation_wxyz[i];
+      dm += (x - y) * (x - y);
+      dp += (x + y) * (x + y);
+    }
+    sonoservo::fuzz::require(std::min(dm, dp) < 1e-8);  // < ~2e-4 rad
   } else {
     sonoservo::fuzz::require(n == payload.size() &&
                              std::memcmp(again.data(), payload.data(), n) == 0);

@@ -32,7 +32,8 @@ TEST(GoldenHost, SendsAndAcceptsTheRecordedConversation) {
     std::size_t n = 0;
     for (int i = 0; i < 100; ++i) {
       if (ctl.receive(buf, n, host_addr) == protocol_io::IoStatus::kOk) {
-        return test::to_hex(std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)));
+        return test::to_hex(
+            std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)));
       }
       ctl.wait_readable(10);
     }
@@ -74,7 +75,8 @@ TEST(GoldenHost, SendsAndAcceptsTheRecordedConversation) {
       const auto p = test::golden_nan_goal_payload();
       std::array<std::uint8_t, kMaxFrame> out{};
       const auto s = link.endpoint().send_raw(static_cast<std::uint8_t>(MsgType::kGoal), p, out);
-      EXPECT_EQ(test::to_hex(std::vector<std::uint8_t>(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(s.len))),
+      EXPECT_EQ(test::to_hex(std::vector<std::uint8_t>(
+                    out.begin(), out.begin() + static_cast<std::ptrdiff_t>(s.len))),
                 test::to_hex(f.bytes));
     } else if (f.dir == "c2h") {
       const RxResult r = deliver(f);

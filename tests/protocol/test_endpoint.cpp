@@ -139,7 +139,8 @@ TEST(Endpoint, RetransmittedHelloGetsTheSameWelcome) {
   ASSERT_GT(r1.reply_len, 0U);
   ASSERT_EQ(r1.reply_len, r2.reply_len);
   // Same session id and nonces; only the handshake sequence number differs.
-  EXPECT_TRUE(std::equal(w1.begin() + kHeaderSize, w1.begin() + static_cast<std::ptrdiff_t>(r1.reply_len) - 16,
+  EXPECT_TRUE(std::equal(w1.begin() + kHeaderSize,
+                         w1.begin() + static_cast<std::ptrdiff_t>(r1.reply_len) - 16,
                          w2.begin() + kHeaderSize));
 }
 
@@ -262,6 +263,37 @@ TEST(Endpoint, WrongKeyCannotOpenSession) {
   const auto r = ctl.receive(std::span(out.data(), n), 0, reply);
   EXPECT_EQ(r.error, RxError::kBadMac);
   EXPECT_EQ(r.reply_len, 0U);
+  EXPECT_FALSE(ctl.established());
+}
+
+TEST(Endpoint, HelloWithoutCommonVersionGetsVersionNack) {
+  test::DeterministicBytes a(1), b(2);
+  Endpoint host(Role::kHost, test::test_key(), {}, a.source());
+  Endpoint ctl(Role::kController, test::test_key(), {}, b.source());
+  Buf out{}, reply{}, scratch{};
+  // A future host that speaks only versions 2..3, framed in v1 as every peer must accept.
+  Hello h;
+  h.version_min = 2;
+  h.version_max = 3;
+  Buf payload{};
+  std::size_t n = 0;
+  ASSERT_TRUE(encode_payload(h, std::span(payload.data(), kMaxPayload), n).ok());
+  std::copy(payload.begin(), payload.begin() + static_cast<std::ptrdiff_t>(n), out.begin() + kHeaderSize);
+  Header hd;
+  hd.type = static_cast<std::uint8_t>(MsgType::kHello);
+  hd.payload_len = static_cast<std::uint16_t>(n);
+  hd.seq = 1;
+  const std::size_t len = seal_in_place(
+      hd, MacKey(derive_handshake_key(test::test_key(), Direction::kHostToController)), out);
+  const auto r = ctl.receive(std::span(out.data(), len), 0, reply);
+  ASSERT_TRUE(r.ok());
+  ASSERT_GT(r.reply_len, 0U);
+  EXPECT_EQ(reply[3], static_cast<std::uint8_t>(MsgType::kNack));
+  // Our (v1) host decodes it and learns what the controller speaks.
+  const auto hr = host.receive(std::span(reply.data(), r.reply_len), 0, scratch);
+  ASSERT_TRUE(hr.ok());
+  EXPECT_EQ(std::get<Nack>(hr.message).reason, Reason::kUnsupportedVersion);
+  EXPECT_EQ(host.peer_version_max(), kVersionMax);
   EXPECT_FALSE(ctl.established());
 }
 

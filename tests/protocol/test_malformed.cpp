@@ -132,9 +132,11 @@ TEST_F(Malformed, NaNFieldRefusedWithReasonAndNack) {
   std::size_t n = 0;
   ASSERT_TRUE(encode_payload(g, p, n).ok());
   const std::uint32_t nan = 0x7FC00000;
-  for (int i = 0; i < 4; ++i) p[18 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(nan >> (8 * i));  // y
+  for (int i = 0; i < 4; ++i)
+    p[18 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(nan >> (8 * i));  // y
   Buf out{};
-  const auto s = pair.host.send_raw(static_cast<std::uint8_t>(MsgType::kGoal), std::span(p.data(), n), out);
+  const auto s =
+      pair.host.send_raw(static_cast<std::uint8_t>(MsgType::kGoal), std::span(p.data(), n), out);
   const auto r = pair.ctl.receive(std::span(out.data(), s.len), 1000, reply);
   EXPECT_EQ(r.error, RxError::kBadField);
   EXPECT_EQ(r.codec.reason, Reason::kNotFinite);

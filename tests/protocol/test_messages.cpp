@@ -141,8 +141,7 @@ TEST(Messages, FixedSizeTypesRefuseOtherSizes) {
   std::array<std::uint8_t, kMaxPayload> buf{};
   Message m;
   for (std::uint8_t t : {0x01, 0x02, 0x03, 0x10, 0x12, 0x13, 0x21}) {
-    EXPECT_EQ(decode_payload(t, std::span(buf.data(), 3), m).reason, Reason::kBadLength)
-        << int(t);
+    EXPECT_EQ(decode_payload(t, std::span(buf.data(), 3), m).reason, Reason::kBadLength) << int(t);
   }
   EXPECT_EQ(decode_payload(0x20, std::span(buf.data(), 71), m).reason, Reason::kBadLength);
 }
@@ -179,6 +178,24 @@ TEST(Messages, FaultAndWelcomeValidation) {
   h.version_min = 3;
   h.version_max = 2;
   EXPECT_EQ(encode(h, n).reason, Reason::kOutOfRange);
+}
+
+TEST(Messages, NegativeTimestampsRefused) {
+  std::size_t n = 0;
+  Heartbeat h;
+  h.echo_time_ns = -1;
+  auto r = encode(h, n);
+  EXPECT_EQ(r.reason, Reason::kOutOfRange);
+  EXPECT_EQ(r.field, 1);
+  Goal g;
+  g.sample_time_ns = -5;
+  EXPECT_EQ(encode(g, n).reason, Reason::kOutOfRange);
+  State s;
+  s.time_ns = std::numeric_limits<std::int64_t>::min();
+  EXPECT_EQ(encode(s, n).reason, Reason::kOutOfRange);
+  FaultEvent f;
+  f.time_ns = -1;
+  EXPECT_EQ(encode(f, n).reason, Reason::kOutOfRange);
 }
 
 TEST(Messages, UnknownTypeIsNotKnown) {

@@ -17,7 +17,7 @@ struct Gen {
   std::mt19937_64 rng;
   float pos() { return std::uniform_real_distribution<float>(-5000.F, 5000.F)(rng); }
   std::uint32_t u32() { return static_cast<std::uint32_t>(rng()); }
-  std::int64_t i64() { return static_cast<std::int64_t>(rng()); }
+  std::int64_t i64() { return static_cast<std::int64_t>(rng() >> 1); }  // timestamps are ≥ 0
   std::uint8_t below(unsigned n) { return static_cast<std::uint8_t>(rng() % n); }
   QuatWxyz quat() {
     std::normal_distribution<float> n(0.F, 1.F);
@@ -82,10 +82,17 @@ TEST(RoundTrip, RandomCommandsAndStates) {
     c.request_id = g.u32();
     c.code = static_cast<CommandCode>(1 + g.below(kCommandCodeMax));
     switch (c.code) {
-      case CommandCode::kMoveJoint: c.arg_count = static_cast<std::uint8_t>(1 + g.below(8)); break;
-      case CommandCode::kMoveCartesian: c.arg_count = 3; break;
-      case CommandCode::kSetPort: c.arg_count = 3; break;
-      default: c.arg_count = 0;
+      case CommandCode::kMoveJoint:
+        c.arg_count = static_cast<std::uint8_t>(1 + g.below(8));
+        break;
+      case CommandCode::kMoveCartesian:
+        c.arg_count = 3;
+        break;
+      case CommandCode::kSetPort:
+        c.arg_count = 3;
+        break;
+      default:
+        c.arg_count = 0;
     }
     for (std::size_t k = 0; k < c.arg_count; ++k) c.args[k] = g.pos();
     auto s = p.host.send(c, i, out);

@@ -117,7 +117,8 @@ TEST_F(Stream, CorruptedFrameDroppedNeighboursKept) {
 }
 
 TEST_F(Stream, ImpossibleHeadersCounted) {
-  std::vector<std::uint8_t> all{kMagic[0], kMagic[1], 99, 0, kMagic[0], kMagic[1], 1, 0x10, 0xFF, 0xFF};
+  std::vector<std::uint8_t> all{kMagic[0], kMagic[1], 99,   0,    kMagic[0],
+                                kMagic[1], 1,         0x10, 0xFF, 0xFF};
   const auto f = goal(1);
   all.insert(all.end(), f.begin(), f.end());
   EXPECT_EQ(run(all, 64), (std::vector<std::uint32_t>{1}));

@@ -10,7 +10,9 @@ namespace sonoservo::test {
 
 using namespace protocol;
 
-std::string golden_path() { return std::string(SONOSERVO_VECTORS_DIR) + "/protocol_v1.txt"; }
+std::string golden_path() {
+  return std::string(SONOSERVO_VECTORS_DIR) + "/protocol_v1.txt";
+}
 
 std::string to_hex(const std::vector<std::uint8_t>& b) {
   static constexpr char kD[] = "0123456789abcdef";
@@ -144,7 +146,8 @@ std::vector<std::uint8_t> golden_nan_goal_payload() {
   std::vector<std::uint8_t> p(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
   // x position lives at payload offset 14 (docs/protocol.md, GOAL table).
   const std::uint32_t nan_bits = 0x7FC00000U;
-  for (int i = 0; i < 4; ++i) p[14 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(nan_bits >> (8 * i));
+  for (int i = 0; i < 4; ++i)
+    p[14 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(nan_bits >> (8 * i));
   return p;
 }
 
@@ -152,8 +155,8 @@ std::vector<GoldenFrame> run_golden_conversation(Endpoint& host, Endpoint& ctl) 
   std::vector<GoldenFrame> out;
   std::array<std::uint8_t, kMaxFrame> buf{};
   std::array<std::uint8_t, kMaxFrame> reply{};
-  auto record = [&out](const char* name, const char* dir, std::int64_t t,
-                       const std::uint8_t* p, std::size_t n) {
+  auto record = [&out](const char* name, const char* dir, std::int64_t t, const std::uint8_t* p,
+                       std::size_t n) {
     out.push_back(GoldenFrame{name, dir, t, std::vector<std::uint8_t>(p, p + n)});
   };
   // Every host frame is delivered to the controller, every controller frame to the host.

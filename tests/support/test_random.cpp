@@ -20,9 +20,10 @@ void DeterministicBytes::fill(std::span<std::uint8_t> out) {
 }
 
 protocol::RandomSource DeterministicBytes::source() {
-  return protocol::RandomSource{
-      [](void* ctx, std::span<std::uint8_t> out) { static_cast<DeterministicBytes*>(ctx)->fill(out); },
-      this};
+  return protocol::RandomSource{[](void* ctx, std::span<std::uint8_t> out) {
+                                  static_cast<DeterministicBytes*>(ctx)->fill(out);
+                                },
+                                this};
 }
 
 LinkPair::LinkPair(const protocol::Key& key, std::uint64_t seed,

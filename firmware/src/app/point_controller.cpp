@@ -115,8 +115,9 @@ Reason PointController::on_goal(const protocol::Goal& g, std::int64_t now_ns) {
   clear(FaultCode::kGoalStale);
   if (mode_ == Mode::kHolding) mode_ = Mode::kFollowing;
   target_ = p;
-  speed_limit_ = g.speed_limit_mm_s > 0.F ? std::min<double>(g.speed_limit_mm_s, cfg_.max_speed_mm_s)
-                                          : cfg_.max_speed_mm_s;
+  speed_limit_ = g.speed_limit_mm_s > 0.F
+                     ? std::min<double>(g.speed_limit_mm_s, cfg_.max_speed_mm_s)
+                     : cfg_.max_speed_mm_s;
   return Reason::kNone;
 }
 
@@ -129,7 +130,8 @@ void PointController::on_session_opened() {
 }
 
 void PointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_rx_ns) {
-  const bool active = mode_ == Mode::kFollowing || mode_ == Mode::kMoving || mode_ == Mode::kHolding;
+  const bool active =
+      mode_ == Mode::kFollowing || mode_ == Mode::kMoving || mode_ == Mode::kHolding;
   const std::int64_t silent = now_ns - last_rx_ns;
   if (active && silent > cfg_.stop_timeout_ns) {
     raise(FaultCode::kLinkDead);
@@ -157,8 +159,8 @@ void PointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_r
     dist += d[i] * d[i];
   }
   dist = std::sqrt(dist);
-  const double speed = std::min(speed_limit_ > 0.0 ? speed_limit_ : cfg_.max_speed_mm_s,
-                                cfg_.gain_per_s * dist);
+  const double speed =
+      std::min(speed_limit_ > 0.0 ? speed_limit_ : cfg_.max_speed_mm_s, cfg_.gain_per_s * dist);
   const double max_dv = cfg_.max_accel_mm_s2 * dt_s;
   for (std::size_t i = 0; i < 3; ++i) {
     const double want = dist > 1e-9 ? speed * d[i] / dist : 0.0;

@@ -13,16 +13,16 @@
 namespace sonoservo::fw {
 
 struct PointControllerConfig {
-  double max_speed_mm_s = 80.0;      ///< speed limit when the GOAL gives none
-  double gain_per_s = 8.0;           ///< approach gain: v = min(vmax, gain · distance)
-  double max_accel_mm_s2 = 1000.0;   ///< acceleration limit
+  double max_speed_mm_s = 80.0;     ///< speed limit when the GOAL gives none
+  double gain_per_s = 8.0;          ///< approach gain: v = min(vmax, gain · distance)
+  double max_accel_mm_s2 = 1000.0;  ///< acceleration limit
   std::array<double, 3> home_mm{0.0, 0.0, 100.0};
   std::array<double, 3> view_mm{0.0, -50.0, 150.0};
   std::array<double, 3> box_min_mm{-150.0, -150.0, 20.0};  ///< workspace box
   std::array<double, 3> box_max_mm{150.0, 150.0, 250.0};
-  std::int64_t hold_timeout_ns = 100'000'000;   ///< host silent → hold
-  std::int64_t stop_timeout_ns = 500'000'000;   ///< host silent → stop and disable
-  std::int64_t goal_stale_ns = 500'000'000;     ///< following without fresh GOAL → hold
+  std::int64_t hold_timeout_ns = 100'000'000;  ///< host silent → hold
+  std::int64_t stop_timeout_ns = 500'000'000;  ///< host silent → stop and disable
+  std::int64_t goal_stale_ns = 500'000'000;    ///< following without fresh GOAL → hold
 };
 
 /// Answer to a command: ACK (reason kNone) or NACK with the reason.

@@ -2,8 +2,6 @@
 
 namespace sonoservo::fw {
 
-using protocol::MsgType;
-
 ControllerLink::ControllerLink(const protocol::Key& key, const protocol::EndpointConfig& cfg,
                                protocol::RandomSource rng)
     : ep_(protocol::Role::kController, key, cfg, rng) {}
@@ -12,8 +10,7 @@ bool ControllerLink::open(const protocol_io::Address& listen, std::string& error
   return sock_.open(listen, error);
 }
 
-void ControllerLink::transmit(std::span<const std::uint8_t> bytes,
-                              const protocol_io::Address& to) {
+void ControllerLink::transmit(std::span<const std::uint8_t> bytes, const protocol_io::Address& to) {
   if (!to.valid() || sock_.fd() < 0) return;
   if (sock_.send(bytes, to) != protocol_io::IoStatus::kOk) ++send_failures_;
 }

@@ -19,7 +19,9 @@ std::int64_t LoopClock::now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-void LoopClock::start() { deadline_ns_ = now_ns() + period_ns_; }
+void LoopClock::start() {
+  deadline_ns_ = now_ns() + period_ns_;
+}
 
 std::int64_t LoopClock::wait(bool& overrun) {
   const std::int64_t before = now_ns();

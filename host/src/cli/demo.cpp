@@ -3,9 +3,9 @@
 #include <unistd.h>
 
 #include <array>
-#include <cstdarg>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -127,7 +127,7 @@ bool g_quiet = false;
   if (g_quiet) return;
   va_list ap;
   va_start(ap, fmt);
-  std::vprintf(fmt, ap);
+  std::vprintf(fmt, ap);  // NOLINT(clang-analyzer-valist.Uninitialized): va_start above
   va_end(ap);
   std::fflush(stdout);
 }
@@ -165,9 +165,9 @@ int run_demo(const DemoOptions& opt) {
     return 1;
   }
   ChildProcess child;
-  if (!child.start({ctl, "--key", key_path, "--listen", "127.0.0.1:0", "--port-file", port_path,
-                    "--quiet"},
-                   error)) {
+  if (!child.start(
+          {ctl, "--key", key_path, "--listen", "127.0.0.1:0", "--port-file", port_path, "--quiet"},
+          error)) {
     std::fprintf(stderr, "sonoservo demo: %s\n", error.c_str());
     return 1;
   }
@@ -267,8 +267,7 @@ int run_demo(const DemoOptions& opt) {
   const auto& c = link.endpoint().counters();
   say("link: rtt %.1f us, %llu frames sent, %llu accepted, %llu refused; %llu STATE frames\n",
       static_cast<double>(link.endpoint().rtt_ns()) / 1e3,
-      static_cast<unsigned long long>(c.tx_frames),
-      static_cast<unsigned long long>(c.rx_accepted),
+      static_cast<unsigned long long>(c.tx_frames), static_cast<unsigned long long>(c.rx_accepted),
       static_cast<unsigned long long>(c.rx_frames - c.rx_accepted),
       static_cast<unsigned long long>(s.states));
   say("controller loop: period p50 %.1f us, p99 %.1f us, max %.1f us, %u overruns in %llu cycles\n",

@@ -19,8 +19,8 @@ int run_keygen(const std::string& path, bool force) {
     std::fprintf(stderr, "sonoservo keygen: %s\n", error.c_str());
     return 1;
   }
-  std::printf("wrote %s (fingerprint %s); copy it to the controller with mode 0600\n",
-              path.c_str(), protocol_io::key_fingerprint(key).c_str());
+  std::printf("wrote %s (fingerprint %s); copy it to the controller with mode 0600\n", path.c_str(),
+              protocol_io::key_fingerprint(key).c_str());
   return 0;
 }
 

@@ -1,5 +1,7 @@
 #include "cli/spawn.hpp"
 
+#include "sonoservo/protocol_io/errno_text.hpp"
+
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,7 +27,7 @@ bool ChildProcess::start(const std::vector<std::string>& argv, std::string& erro
   args.push_back(nullptr);
   const int rc = ::posix_spawn(&pid_, args[0], nullptr, nullptr, args.data(), environ);
   if (rc != 0) {
-    error = "cannot start '" + argv[0] + "': " + std::strerror(rc);
+    error = "cannot start '" + argv[0] + "': " + protocol_io::errno_text(rc);
     pid_ = -1;
     return false;
   }

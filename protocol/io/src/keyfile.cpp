@@ -1,5 +1,7 @@
 #include "sonoservo/protocol_io/keyfile.hpp"
 
+#include "sonoservo/protocol_io/errno_text.hpp"
+
 #include <fcntl.h>
 #include <sodium.h>
 #include <sys/stat.h>
@@ -14,7 +16,7 @@ namespace sonoservo::protocol_io {
 namespace {
 
 std::string sys_error(const std::string& what, const std::string& path) {
-  return what + " '" + path + "': " + std::strerror(errno);
+  return what + " '" + path + "': " + errno_text(errno);
 }
 
 int hex_value(char c) {
@@ -41,8 +43,8 @@ bool load_key_file(const std::string& path, protocol::Key& key, std::string& err
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
   if (fd < 0) {
     if (errno == ENOENT) {
-      error = "key file '" + path + "' does not exist (create one with: sonoservo keygen " +
-              path + ")";
+      error =
+          "key file '" + path + "' does not exist (create one with: sonoservo keygen " + path + ")";
     } else {
       error = sys_error("cannot open key file", path);
     }
@@ -61,10 +63,10 @@ bool load_key_file(const std::string& path, protocol::Key& key, std::string& err
   }
   if ((st.st_mode & 077) != 0) {
     char mode[8];
-    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    (void)std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
     error = std::string("permissions ") + mode + " for key file '" + path +
-            "' are too open: it must not be accessible by group or others (run: chmod 600 " +
-            path + ")";
+            "' are too open: it must not be accessible by group or others (run: chmod 600 " + path +
+            ")";
     ::close(fd);
     return false;
   }

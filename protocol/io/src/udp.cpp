@@ -1,5 +1,7 @@
 #include "sonoservo/protocol_io/udp.hpp"
 
+#include "sonoservo/protocol_io/errno_text.hpp"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -104,7 +106,9 @@ bool parse_endpoint(const std::string& text, std::uint16_t default_port, Address
   return resolve(host.empty() ? "0.0.0.0" : host, port, out, error);
 }
 
-UdpSocket::~UdpSocket() { close(); }
+UdpSocket::~UdpSocket() {
+  close();
+}
 
 UdpSocket::UdpSocket(UdpSocket&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
 
@@ -125,11 +129,11 @@ bool UdpSocket::open(const Address& local, std::string& error) {
   close();
   fd_ = ::socket(local.storage.ss_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0) {
-    error = std::string("cannot create UDP socket: ") + std::strerror(errno);
+    error = std::string("cannot create UDP socket: ") + errno_text(errno);
     return false;
   }
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&local.storage), local.len) != 0) {
-    error = "cannot bind UDP socket to " + local.to_string() + ": " + std::strerror(errno);
+    error = "cannot bind UDP socket to " + local.to_string() + ": " + errno_text(errno);
     close();
     return false;
   }

@@ -83,13 +83,16 @@ void session_over(const char* host) {
   EXPECT_EQ(p.ctl.receive(std::span(in.data(), n), 0, reply).error, protocol::RxError::kLong);
 }
 
-TEST(Udp, SessionOverIpv4Loopback) { session_over("127.0.0.1"); }
+TEST(Udp, SessionOverIpv4Loopback) {
+  session_over("127.0.0.1");
+}
 
 TEST(Udp, SessionOverIpv6Loopback) {
   Address a;
   std::string err;
   UdpSocket probe;
-  if (!resolve("::1", 0, a, err) || !probe.open(a, err)) GTEST_SKIP() << "no IPv6 loopback: " << err;
+  if (!resolve("::1", 0, a, err) || !probe.open(a, err))
+    GTEST_SKIP() << "no IPv6 loopback: " << err;
   session_over("::1");
 }
 

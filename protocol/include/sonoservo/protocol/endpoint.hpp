@@ -23,9 +23,9 @@ struct EndpointConfig {
   std::int64_t link_timeout_ns = 500'000'000;     ///< host: silence after which it re-opens
   std::int64_t unauth_reply_interval_ns = 100'000'000;  ///< rate limit of replies to frames
                                                         ///< that could not be authenticated
-  std::uint32_t host_id = 0;   ///< host: sent in HELLO
-  std::uint8_t n_joints = 0;   ///< controller: announced in WELCOME
-  std::uint32_t board_id = 0;  ///< controller: announced in WELCOME
+  std::uint32_t host_id = 0;                            ///< host: sent in HELLO
+  std::uint8_t n_joints = 0;                            ///< controller: announced in WELCOME
+  std::uint32_t board_id = 0;                           ///< controller: announced in WELCOME
 };
 
 /// Source of nonces and session ids. Default (fn == nullptr): libsodium's CSPRNG.
@@ -58,15 +58,15 @@ enum class RxError : std::uint8_t {
 /// header, and the deframer should resynchronise one byte further.
 constexpr bool authenticated(RxError e) {
   return e == RxError::kNone || e == RxError::kReplay || e == RxError::kTooOld ||
-         e == RxError::kWrongDirection || e == RxError::kUnknownType ||
-         e == RxError::kBadField || e == RxError::kStaleHandshake;
+         e == RxError::kWrongDirection || e == RxError::kUnknownType || e == RxError::kBadField ||
+         e == RxError::kStaleHandshake;
 }
 
 struct RxResult {
   RxError error = RxError::kNone;
-  CodecResult codec;       ///< reason and field when error == kBadField
-  Header header;           ///< valid when the frame had a complete header
-  Message message;         ///< the decoded message when has_message
+  CodecResult codec;  ///< reason and field when error == kBadField
+  Header header;      ///< valid when the frame had a complete header
+  Message message;    ///< the decoded message when has_message
   bool has_message = false;
   bool reordered = false;       ///< accepted although older than the newest seen
   bool session_opened = false;  ///< this frame opened a new session (drop old-session state)
@@ -93,7 +93,8 @@ struct Counters {
   std::uint64_t rx_stale_handshake = 0;
   std::uint64_t sessions_opened = 0;
   std::uint64_t tx_frames = 0;
-  std::uint64_t replies_suppressed = 0;  ///< unauthenticated-trigger replies held back by rate limit
+  std::uint64_t replies_suppressed =
+      0;  ///< unauthenticated-trigger replies held back by rate limit
 };
 
 enum class SendError : std::uint8_t {
@@ -156,10 +157,10 @@ class Endpoint {
 
  private:
   struct Session {
-    std::uint32_t id = 0;
     MacKey tx;
     MacKey rx;
     ReplayWindow window;
+    std::uint32_t id = 0;
     std::uint32_t tx_seq = 0;
   };
 
@@ -180,40 +181,38 @@ class Endpoint {
   void handle_heartbeat(const Heartbeat& m, std::int64_t now_ns);
   void handle_handshake_nack(const Nack& m);
 
-  Role role_;
-  Key psk_;
-  EndpointConfig cfg_;
-  RandomSource rng_;
+  // Ordered by alignment (the 64-byte-aligned MAC states first) to keep padding small.
   MacKey hs_tx_;  ///< handshake key, own direction
   MacKey hs_rx_;  ///< handshake key, peer's direction
-  std::uint32_t hs_seq_ = 0;
-
-  bool active_ = false;
   Session session_;
-  bool pending_ = false;  ///< controller: WELCOME sent, waiting for the host's first frame
-  Session pending_session_;
-  Nonce pending_host_nonce_{};
-  Welcome pending_welcome_{};
-
-  bool hello_outstanding_ = false;  ///< host: waiting for WELCOME to hello_nonce_
-  bool want_hello_ = true;          ///< host: (re)open on next poll
-  Nonce hello_nonce_{};
+  Session pending_session_;  ///< controller: offered in WELCOME, not yet confirmed
+  EndpointConfig cfg_;
+  Counters counters_;
+  RandomSource rng_;
   std::int64_t last_hello_ns_ = 0;
-  bool hello_sent_ = false;
-
   std::int64_t last_rx_ns_;
   std::int64_t last_hb_tx_ns_ = 0;
-  bool hb_due_now_ = true;
   std::int64_t peer_hb_time_ns_ = 0;
   std::int64_t peer_hb_rx_ns_ = 0;
   std::int64_t rtt_ns_ = -1;
   std::int64_t clock_offset_ns_ = 0;
   std::int64_t last_unauth_reply_ns_ = 0;
+  Key psk_;
+  Welcome pending_welcome_{};
+  Nonce pending_host_nonce_{};
+  Nonce hello_nonce_{};
+  std::uint32_t hs_seq_ = 0;
+  Role role_;
+  bool active_ = false;
+  bool pending_ = false;  ///< controller: WELCOME sent, waiting for the host's first frame
+  bool hello_outstanding_ = false;  ///< host: waiting for WELCOME to hello_nonce_
+  bool want_hello_ = true;          ///< host: (re)open on next poll
+  bool hello_sent_ = false;
+  bool hb_due_now_ = true;
   bool unauth_replied_ = false;
   std::uint8_t peer_version_min_ = 0;
   std::uint8_t peer_version_max_ = 0;
   std::uint8_t status_ = 0;
-  Counters counters_;
 };
 
 }  // namespace sonoservo::protocol

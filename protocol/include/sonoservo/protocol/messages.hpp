@@ -34,20 +34,21 @@ struct Welcome {
 
 /// Both ways: liveness and clock/round-trip measurement.
 struct Heartbeat {
-  std::int64_t time_ns = 0;       ///< sender's monotonic clock when sent [ns]
-  std::int64_t echo_time_ns = 0;  ///< time_ns of the last heartbeat received from the peer, 0 if none
+  std::int64_t time_ns = 0;  ///< sender's monotonic clock when sent [ns]
+  std::int64_t echo_time_ns =
+      0;  ///< time_ns of the last heartbeat received from the peer, 0 if none
   std::uint32_t echo_hold_ns = 0;  ///< time between receiving that heartbeat and sending this [ns]
   std::uint8_t status = 0;         ///< sender status: controller Mode, host 1 = tracking
 };
 
 /// host → controller: streamed tip target.
 struct Goal {
-  std::uint32_t goal_id = 0;       ///< increasing; a goal not newer than the last applied is stale
+  std::uint32_t goal_id = 0;        ///< increasing; a goal not newer than the last applied is stale
   std::int64_t sample_time_ns = 0;  ///< host clock time of the image/pose the goal came from [ns]
   FrameId frame = FrameId::kRobotBase;
-  bool target_valid = true;        ///< false: target lost ("marker lost"), the robot holds
+  bool target_valid = true;  ///< false: target lost ("marker lost"), the robot holds
   bool has_orientation = false;
-  std::array<float, 3> position_mm{};        ///< target tip position in `frame` [mm]
+  std::array<float, 3> position_mm{};             ///< target tip position in `frame` [mm]
   QuatWxyz orientation_wxyz{1.F, 0.F, 0.F, 0.F};  ///< instrument orientation in `frame`
   float speed_limit_mm_s = 0.F;  ///< 0: board default; sent in 0.1 mm/s steps, ≤ 6553.5
 };
@@ -113,8 +114,8 @@ struct FaultEvent {
   float value = 0.F;                ///< measured quantity that tripped it (units per code)
   FaultCode code = FaultCode::kInternal;
   Reaction reaction = Reaction::kNone;
-  bool raised = true;          ///< false: cleared
-  std::uint8_t joint = 0xFF;   ///< joint index, 0xFF: none
+  bool raised = true;         ///< false: cleared
+  std::uint8_t joint = 0xFF;  ///< joint index, 0xFF: none
 };
 
 using Message =

@@ -16,7 +16,8 @@ enum class ReplayVerdict : std::uint8_t {
 
 class ReplayWindow {
  public:
-  /// Number of sequence numbers behind the newest that are still accepted.
+  /// Width of the window: the newest accepted number N and the 63 before it (N−63 … N) can be
+  /// told apart; anything older is refused as too old.
   static constexpr std::uint32_t kSize = 64;
   /// Checks seq without recording it.
   [[nodiscard]] ReplayVerdict check(std::uint32_t seq) const;

@@ -97,22 +97,22 @@ inline constexpr std::uint8_t kModeMax = 8;
 
 /// Fault codes; code N is bit N of the active_faults mask in STATE and FAULT.
 enum class FaultCode : std::uint8_t {
-  kLinkLost = 0,         ///< no authentic frame from the host within the hold timeout
-  kLinkDead = 1,         ///< no authentic frame within the stop timeout
-  kGoalStale = 2,        ///< following, but no fresh GOAL within the staleness limit
-  kTargetInvalid = 3,    ///< host reports the target lost ("marker lost")
-  kWorkspace = 4,        ///< a goal or setpoint outside the workspace
-  kJointLimit = 5,       ///< joint position/velocity/acceleration/torque limit
-  kFollowingError = 6,   ///< setpoint and measurement too far apart
-  kOverrun = 7,          ///< consecutive loop deadline overruns
-  kDriveHeartbeat = 8,   ///< a drive's heartbeat stopped
-  kDriveEmergency = 9,   ///< a drive sent an emergency message
-  kDriveFault = 10,      ///< a drive reports a fault state
-  kBusError = 11,        ///< joint bus error (bus-off, disconnect, timeout)
-  kForce = 12,           ///< force threshold crossed
-  kEmergencyStop = 13,   ///< external e-stop input or operator key stop
-  kSpeedLimit = 14,      ///< Cartesian speed limit exceeded
-  kInternal = 15,        ///< internal consistency check failed
+  kLinkLost = 0,        ///< no authentic frame from the host within the hold timeout
+  kLinkDead = 1,        ///< no authentic frame within the stop timeout
+  kGoalStale = 2,       ///< following, but no fresh GOAL within the staleness limit
+  kTargetInvalid = 3,   ///< host reports the target lost ("marker lost")
+  kWorkspace = 4,       ///< a goal or setpoint outside the workspace
+  kJointLimit = 5,      ///< joint position/velocity/acceleration/torque limit
+  kFollowingError = 6,  ///< setpoint and measurement too far apart
+  kOverrun = 7,         ///< consecutive loop deadline overruns
+  kDriveHeartbeat = 8,  ///< a drive's heartbeat stopped
+  kDriveEmergency = 9,  ///< a drive sent an emergency message
+  kDriveFault = 10,     ///< a drive reports a fault state
+  kBusError = 11,       ///< joint bus error (bus-off, disconnect, timeout)
+  kForce = 12,          ///< force threshold crossed
+  kEmergencyStop = 13,  ///< external e-stop input or operator key stop
+  kSpeedLimit = 14,     ///< Cartesian speed limit exceeded
+  kInternal = 15,       ///< internal consistency check failed
 };
 inline constexpr std::uint8_t kFaultCodeCount = 16;
 
