@@ -278,7 +278,8 @@ TEST(Endpoint, HelloWithoutCommonVersionGetsVersionNack) {
   Buf payload{};
   std::size_t n = 0;
   ASSERT_TRUE(encode_payload(h, std::span(payload.data(), kMaxPayload), n).ok());
-  std::copy(payload.begin(), payload.begin() + static_cast<std::ptrdiff_t>(n), out.begin() + kHeaderSize);
+  std::copy(payload.begin(), payload.begin() + static_cast<std::ptrdiff_t>(n),
+            out.begin() + kHeaderSize);
   Header hd;
   hd.type = static_cast<std::uint8_t>(MsgType::kHello);
   hd.payload_len = static_cast<std::uint16_t>(n);
