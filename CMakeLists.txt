@@ -57,6 +57,8 @@ if(SONOSERVO_FUZZ)
 endif()
 
 find_package(CLI11 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
 add_subdirectory(firmware)
 add_subdirectory(host)
 

@@ -1,3 +1,10 @@
+# Pure-logic modules of the controller, one library each (no OS headers).
+foreach(module motion kinematics board sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
+    add_subdirectory(src/${module})
+  endif()
+endforeach()
+
 # sonoservo-ctl. sonoservo_fw_core is pure logic (no OS headers); sonoservo_fw adds the shells.
 add_library(sonoservo_fw_core STATIC src/app/point_controller.cpp src/app/period_stats.cpp)
 target_include_directories(sonoservo_fw_core PUBLIC src)

@@ -43,6 +43,13 @@ target_link_libraries(test_firmware PRIVATE sonoservo_fw)
 sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp)
 target_link_libraries(test_host PRIVATE sonoservo_host)
 
+# Controller modules, each with its own test executable.
+foreach(module motion kinematics board)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/${module}/CMakeLists.txt)
+    add_subdirectory(firmware/${module})
+  endif()
+endforeach()
+
 # Cross-process tests: the real executables talking over loopback UDP.
 add_test(NAME integration.demo_closed_loop
   COMMAND $<TARGET_FILE:sonoservo> demo --ctl $<TARGET_FILE:sonoservo-ctl> --quiet)
