@@ -10,7 +10,12 @@ add_library(sonoservo_fw_core STATIC src/app/point_controller.cpp src/app/period
 target_include_directories(sonoservo_fw_core PUBLIC src)
 target_link_libraries(sonoservo_fw_core PUBLIC sonoservo_protocol PRIVATE sonoservo_flags)
 
-add_library(sonoservo_fw STATIC src/link/controller_link.cpp src/rt/loop_clock.cpp src/ctl_app.cpp)
+add_library(sonoservo_fw STATIC
+  src/link/controller_link.cpp
+  src/rt/loop_clock.cpp
+  src/rt/rt_setup.cpp
+  src/ctl_loop.cpp
+  src/ctl_app.cpp)
 target_include_directories(sonoservo_fw PUBLIC src)
 target_link_libraries(sonoservo_fw PUBLIC sonoservo_fw_core sonoservo_protocol_io PRIVATE sonoservo_flags)
 

@@ -40,6 +40,12 @@ target_link_libraries(test_protocol_io PRIVATE sonoservo_protocol_io util)
 sonoservo_test(test_firmware firmware/test_golden_controller.cpp firmware/test_minimal_controller.cpp)
 target_link_libraries(test_firmware PRIVATE sonoservo_fw)
 
+# Interposes the allocator, so not with sanitizers (they do the same).
+if(NOT SONOSERVO_SANITIZE)
+  sonoservo_test(test_firmware_rt firmware/test_rt_alloc.cpp)
+  target_link_libraries(test_firmware_rt PRIVATE sonoservo_fw)
+endif()
+
 sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp)
 target_link_libraries(test_host PRIVATE sonoservo_host)
 

@@ -14,6 +14,9 @@ struct CtlOptions {
   double duration_s = 0.0;             ///< stop after this long, 0 = until SIGINT/SIGTERM
   std::string port_file;               ///< write the bound UDP port here once listening
   bool quiet = false;
+  int rt_priority = 0;      ///< SCHED_FIFO priority, 0 = leave the scheduler alone
+  int cpu = -1;             ///< pin the loop to this CPU, −1 = no pinning
+  bool require_rt = false;  ///< refuse to start when the real-time set-up is incomplete
 };
 
 /// Runs the controller until signalled or `duration_s` passes. Returns a process exit code.

@@ -28,6 +28,12 @@ int run(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--port-file", opt.port_file, "write the bound UDP port to this file");
   app.add_flag("--quiet", opt.quiet, "print nothing but errors");
+  app.add_option("--rt-priority", opt.rt_priority, "SCHED_FIFO priority (1-99; 0: not real-time)")
+      ->check(CLI::Range(0, 99));
+  app.add_option("--cpu", opt.cpu, "pin the control loop to this CPU")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--require-rt", opt.require_rt,
+               "refuse to start unless memory locking and the requested priority/affinity work");
   CLI11_PARSE(app, argc, argv);
   opt.period_ns = static_cast<std::int64_t>(period_us * 1000.0);
   return sonoservo::fw::run_controller(opt);

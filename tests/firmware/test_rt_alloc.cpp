@@ -1,0 +1,183 @@
+// The running control cycle allocates nothing and takes no page faults after warm-up: malloc,
+// free, calloc, realloc and every operator new/delete are interposed and counted while 10 000
+// cycles run with goal and heartbeat traffic from a host over real loopback UDP.
+// (Not built with sanitizers: they interpose the allocator themselves.)
+#include <gtest/gtest.h>
+
+#include <array>
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "ctl_loop.hpp"
+#include "rt/rt_setup.hpp"
+#include "test_random.hpp"
+
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void __libc_free(void*);
+}
+
+namespace {
+std::atomic<bool> g_armed{false};
+std::atomic<long> g_calls{0};
+inline void note() {
+  if (g_armed.load(std::memory_order_relaxed)) g_calls.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+extern "C" void free(void* p) {
+  if (p != nullptr) note();
+  __libc_free(p);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) {
+  note();
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+void* operator new(std::size_t n) {
+  note();
+  void* p = __libc_malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  note();
+  return __libc_malloc(n == 0 ? 1 : n);
+}
+void operator delete(void* p) noexcept {
+  free(p);
+}
+void operator delete[](void* p) noexcept {
+  free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  free(p);
+}
+
+namespace sonoservo::fw {
+namespace {
+
+using namespace protocol;
+constexpr std::int64_t kMs = 1'000'000;
+
+struct Host {
+  Endpoint ep;
+  protocol_io::UdpSocket sock;
+  protocol_io::Address ctl;
+  std::array<std::uint8_t, kMaxFrame + 1> in{};
+  std::array<std::uint8_t, kMaxFrame> out{};
+  std::array<std::uint8_t, kMaxFrame> scratch{};
+  std::uint64_t states = 0;
+
+  Host(test::DeterministicBytes& rng, std::uint16_t port)
+      : ep(Role::kHost, test::test_key(), {}, rng.source()) {
+    std::string err;
+    protocol_io::Address local;
+    protocol_io::resolve("127.0.0.1", 0, local, err);
+    sock.open(local, err);
+    protocol_io::resolve("127.0.0.1", port, ctl, err);
+  }
+  void pump(std::int64_t t) {
+    const std::size_t n = ep.poll(t, out);
+    if (n > 0) sock.send(std::span(out.data(), n), ctl);
+    std::size_t got = 0;
+    protocol_io::Address from;
+    while (sock.receive(in, got, from) == protocol_io::IoStatus::kOk) {
+      const auto r = ep.receive(std::span(in.data(), got), t, scratch);
+      if (r.ok() && std::holds_alternative<State>(r.message)) ++states;
+    }
+  }
+  void send(const Message& m, std::int64_t t) {
+    const auto s = ep.send(m, t, out);
+    if (s.ok()) sock.send(std::span(out.data(), s.len), ctl);
+  }
+};
+
+TEST(RtAlloc, NoAllocationOrPageFaultIn10000CyclesWithTraffic) {
+  test::DeterministicBytes ctl_rng(5), host_rng(6);
+  CtlLoopConfig cfg;
+  CtlLoop loop(test::test_key(), cfg, ctl_rng.source());
+  std::string err;
+  protocol_io::Address listen;
+  ASSERT_TRUE(protocol_io::resolve("127.0.0.1", 0, listen, err));
+  ASSERT_TRUE(loop.open(listen, err)) << err;
+  Host host(host_rng, loop.link().local_port());
+
+  // Warm-up (not counted): open the session, start up, follow.
+  std::int64_t t = 1'000 * kMs;
+  auto run = [&](int cycles, std::uint32_t& goal_id) {
+    for (int i = 0; i < cycles; ++i) {
+      t += kMs;
+      if (i % 40 == 0 && host.ep.established()) {
+        Goal g;
+        g.goal_id = ++goal_id;
+        g.sample_time_ns = t;
+        g.position_mm = {static_cast<float>(10 + (goal_id % 20)), -5.F, 110.F};
+        host.send(g, t);
+      }
+      host.pump(t);
+      loop.cycle(t, false);
+    }
+  };
+  std::uint32_t goal_id = 0;
+  run(50, goal_id);
+  ASSERT_TRUE(host.ep.established());
+  Command c;
+  c.request_id = 1;
+  c.code = CommandCode::kStartup;
+  host.send(c, t);
+  run(5, goal_id);
+  c.request_id = 2;
+  c.code = CommandCode::kFollow;
+  host.send(c, t);
+  run(1000, goal_id);
+  ASSERT_EQ(loop.controller().mode(), Mode::kFollowing);
+  const std::uint64_t accepted_before = loop.link().endpoint().counters().rx_accepted;
+  const std::uint64_t states_before = host.states;
+
+  const long faults_before = minor_faults_now();
+  g_calls = 0;
+  g_armed = true;
+  run(10'000, goal_id);
+  g_armed = false;
+  const long faults_after = minor_faults_now();
+
+  EXPECT_EQ(g_calls.load(), 0) << "allocator calls during 10000 cycles";
+  EXPECT_EQ(faults_after - faults_before, 0) << "minor page faults during 10000 cycles";
+  // The cycles really did the work: goals and heartbeats in, STATE out.
+  EXPECT_GE(loop.link().endpoint().counters().rx_accepted - accepted_before, 250U + 190U);
+  EXPECT_GE(host.states - states_before, 450U);
+  EXPECT_EQ(loop.controller().mode(), Mode::kFollowing);
+  EXPECT_EQ(loop.link().endpoint().counters().rx_bad_mac, 0U);
+}
+
+TEST(RtAlloc, CounterSeesAllocations) {
+  // The interposition works: an allocation while armed is counted.
+  g_calls = 0;
+  g_armed = true;
+  void* p = std::malloc(64);
+  auto* q = new int(3);
+  g_armed = false;
+  std::free(p);
+  delete q;
+  EXPECT_EQ(g_calls.load(), 2);
+}
+
+}  // namespace
+}  // namespace sonoservo::fw
