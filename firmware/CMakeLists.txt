@@ -6,7 +6,10 @@ foreach(module motion kinematics board sim)
 endforeach()
 
 # sonoservo-ctl. sonoservo_fw_core is pure logic (no OS headers); sonoservo_fw adds the shells.
-add_library(sonoservo_fw_core STATIC src/app/point_controller.cpp src/app/period_stats.cpp)
+add_library(sonoservo_fw_core STATIC
+  src/app/point_controller.cpp
+  src/app/period_stats.cpp
+  src/app/mode_machine.cpp)
 target_include_directories(sonoservo_fw_core PUBLIC src)
 target_link_libraries(sonoservo_fw_core PUBLIC sonoservo_protocol PRIVATE sonoservo_flags)
 

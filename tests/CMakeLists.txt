@@ -37,8 +37,12 @@ sonoservo_test(test_protocol_io
   protocol/io/test_stream_transports.cpp)
 target_link_libraries(test_protocol_io PRIVATE sonoservo_protocol_io util)
 
-sonoservo_test(test_firmware firmware/test_golden_controller.cpp firmware/test_minimal_controller.cpp)
+sonoservo_test(test_firmware
+  firmware/test_golden_controller.cpp
+  firmware/test_minimal_controller.cpp
+  firmware/test_mode_machine.cpp)
 target_link_libraries(test_firmware PRIVATE sonoservo_fw)
+target_compile_definitions(test_firmware PRIVATE SONOSERVO_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
 # Interposes the allocator, so not with sanitizers (they do the same).
 if(NOT SONOSERVO_SANITIZE)
