@@ -1,5 +1,5 @@
 # Pure-logic modules of the controller, one library each (no OS headers).
-foreach(module motion kinematics board sim)
+foreach(module motion kinematics board sim safety control)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
   endif()
@@ -7,7 +7,6 @@ endforeach()
 
 # sonoservo-ctl. sonoservo_fw_core is pure logic (no OS headers); sonoservo_fw adds the shells.
 add_library(sonoservo_fw_core STATIC
-  src/app/point_controller.cpp
   src/app/period_stats.cpp
   src/app/mode_machine.cpp)
 target_include_directories(sonoservo_fw_core PUBLIC src)
@@ -20,7 +19,10 @@ add_library(sonoservo_fw STATIC
   src/ctl_loop.cpp
   src/ctl_app.cpp)
 target_include_directories(sonoservo_fw PUBLIC src)
-target_link_libraries(sonoservo_fw PUBLIC sonoservo_fw_core sonoservo_protocol_io PRIVATE sonoservo_flags)
+target_link_libraries(sonoservo_fw PUBLIC sonoservo_control sonoservo_board sonoservo_protocol_io
+                      PRIVATE sonoservo_flags)
 
 add_executable(sonoservo-ctl src/main.cpp)
 target_link_libraries(sonoservo-ctl PRIVATE sonoservo_fw CLI11::CLI11 sonoservo_flags)
+target_compile_definitions(sonoservo-ctl PRIVATE
+  SONOSERVO_DEFAULT_BOARD="${PROJECT_SOURCE_DIR}/boards/sim3.yaml")

@@ -39,7 +39,7 @@ target_link_libraries(test_protocol_io PRIVATE sonoservo_protocol_io util)
 
 sonoservo_test(test_firmware
   firmware/test_golden_controller.cpp
-  firmware/test_minimal_controller.cpp
+  firmware/test_period_stats.cpp
   firmware/test_mode_machine.cpp)
 target_link_libraries(test_firmware PRIVATE sonoservo_fw)
 target_compile_definitions(test_firmware PRIVATE SONOSERVO_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
@@ -48,10 +48,17 @@ target_compile_definitions(test_firmware PRIVATE SONOSERVO_DOCS_DIR="${PROJECT_S
 if(NOT SONOSERVO_SANITIZE)
   sonoservo_test(test_firmware_rt firmware/test_rt_alloc.cpp)
   target_link_libraries(test_firmware_rt PRIVATE sonoservo_fw)
+  target_compile_definitions(test_firmware_rt PRIVATE
+    SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
 endif()
 
 sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp)
 target_link_libraries(test_host PRIVATE sonoservo_host)
+
+if(TARGET sonoservo_safety AND TARGET sonoservo_motion)
+  sonoservo_test(test_safety firmware/test_supervisor.cpp)
+  target_link_libraries(test_safety PRIVATE sonoservo_safety)
+endif()
 
 # Controller modules, each with its own test executable.
 foreach(module motion kinematics board)
@@ -62,7 +69,7 @@ endforeach()
 
 # Cross-process tests: the real executables talking over loopback UDP.
 add_test(NAME integration.demo_closed_loop
-  COMMAND $<TARGET_FILE:sonoservo> demo --ctl $<TARGET_FILE:sonoservo-ctl> --quiet)
+  COMMAND $<TARGET_FILE:sonoservo> demo --ctl $<TARGET_FILE:sonoservo-ctl>)
 set_tests_properties(integration.demo_closed_loop PROPERTIES TIMEOUT 60)
 add_test(NAME integration.cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "board/board_loader.hpp"
 #include "ctl_loop.hpp"
 #include "rt/loop_clock.hpp"
 #include "rt/rt_setup.hpp"
@@ -46,11 +47,21 @@ int run_controller(const CtlOptions& opt) {
     std::fprintf(stderr, "sonoservo-ctl: --listen: %s\n", error.c_str());
     return 2;
   }
+  Board board;
+  if (!load_board(opt.board_path, board, error)) {
+    std::fprintf(stderr, "sonoservo-ctl: %s\n", error.c_str());
+    return 2;
+  }
+  if (opt.period_ns > 0) board.period_ns = opt.period_ns;
+  if (opt.overrun_limit > 0)
+    board.overrun.max_consecutive = static_cast<std::uint32_t>(opt.overrun_limit);
   CtlLoopConfig lcfg;
-  lcfg.period_ns = opt.period_ns;
   lcfg.state_hz = opt.state_hz;
-  lcfg.link.n_joints = 3;
-  CtlLoop loop(key, lcfg);
+  CtlLoop loop(key, board, lcfg);
+  if (!loop.ok()) {
+    std::fprintf(stderr, "sonoservo-ctl: %s\n", loop.error().c_str());
+    return 2;
+  }
   if (!loop.open(listen, error)) {
     std::fprintf(stderr, "sonoservo-ctl: %s\n", error.c_str());
     return 1;
@@ -71,16 +82,17 @@ int run_controller(const CtlOptions& opt) {
   }
   if (!opt.quiet) {
     std::fprintf(stderr,
-                 "sonoservo-ctl: listening on UDP port %u, period %lld us, key %s, %s "
-                 "(point-robot stand-in controller)\n",
-                 link.local_port(), static_cast<long long>(opt.period_ns / 1000),
+                 "sonoservo-ctl: board %s (%zu joints, simulated bus), listening on UDP port %u, "
+                 "period %lld us, key %s, %s\n",
+                 std::string(board.name.view()).c_str(), board.n_joints, link.local_port(),
+                 static_cast<long long>(board.period_ns / 1000),
                  protocol_io::key_fingerprint(key).c_str(),
                  rt.scheduler_set ? "SCHED_FIFO" : "not real-time");
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
-  LoopClock clock(opt.period_ns);
+  LoopClock clock(board.period_ns);
   clock.start();
   const std::int64_t t0 = LoopClock::now_ns();
   while (g_stop == 0) {

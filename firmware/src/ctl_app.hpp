@@ -8,14 +8,16 @@ namespace sonoservo::fw {
 
 struct CtlOptions {
   std::string key_path;
+  std::string board_path;  ///< boards/NAME.yaml
   std::string listen = "127.0.0.1:47800";
-  std::int64_t period_ns = 1'000'000;  ///< control period [ns]
-  double state_hz = 50.0;              ///< STATE telemetry rate [Hz]
-  double duration_s = 0.0;             ///< stop after this long, 0 = until SIGINT/SIGTERM
-  std::string port_file;               ///< write the bound UDP port here once listening
+  std::int64_t period_ns = 0;  ///< control period [ns]; 0: the board's
+  double state_hz = 50.0;      ///< STATE telemetry rate [Hz]
+  double duration_s = 0.0;     ///< stop after this long, 0 = until SIGINT/SIGTERM
+  std::string port_file;       ///< write the bound UDP port here once listening
   bool quiet = false;
   int rt_priority = 0;      ///< SCHED_FIFO priority, 0 = leave the scheduler alone
   int cpu = -1;             ///< pin the loop to this CPU, −1 = no pinning
+  int overrun_limit = 0;    ///< consecutive overruns → controlled stop; 0: the board's
   bool require_rt = false;  ///< refuse to start when the real-time set-up is incomplete
 };
 

@@ -5,12 +5,39 @@ namespace sonoservo::fw {
 using protocol::CommandCode;
 using protocol::MsgType;
 
-CtlLoop::CtlLoop(const protocol::Key& key, const CtlLoopConfig& cfg, protocol::RandomSource rng)
+namespace {
+protocol::EndpointConfig link_config(const protocol::EndpointConfig& base, const Board& b) {
+  protocol::EndpointConfig c = base;
+  c.n_joints = static_cast<std::uint8_t>(b.n_joints);
+  c.board_id = b.id;
+  return c;
+}
+}  // namespace
+
+CtlLoop::CtlLoop(const protocol::Key& key, const Board& board, const CtlLoopConfig& cfg,
+                 protocol::RandomSource rng)
     : cfg_(cfg),
-      link_(key, cfg.link, rng),
-      ctl_(cfg.controller),
+      board_(board),
+      link_(key, link_config(cfg.link, board), rng),
       state_every_ns_(cfg.state_hz > 0 ? static_cast<std::int64_t>(1e9 / cfg.state_hz)
-                                       : std::int64_t{1} << 62) {}
+                                       : std::int64_t{1} << 62) {
+  KinematicsConfigError kerr = KinematicsConfigError::kNone;
+  const Kinematics* kin = make_kinematics(board_.kinematics, kin_storage_, {}, &kerr);
+  if (kin == nullptr) {
+    error_ = "board '" + std::string(board_.name.view()) + "': kinematics configuration invalid (" +
+             std::to_string(static_cast<int>(kerr)) + ")";
+    return;
+  }
+  if (board_.bus != BusType::kSim || !board_.has_sim) {
+    error_ = "board '" + std::string(board_.name.view()) +
+             "': only the simulated joint bus exists in this build (bus: sim, with sim "
+             "parameters on every joint)";
+    return;
+  }
+  sim_bus_ = std::make_unique<SimBus>(board_, board_.home);
+  if (!sim_bus_->init(error_)) return;
+  controller_ = std::make_unique<JointController>(board_, *kin, *sim_bus_);
+}
 
 bool CtlLoop::open(const protocol_io::Address& listen, std::string& error) {
   return link_.open(listen, error);
@@ -19,14 +46,14 @@ bool CtlLoop::open(const protocol_io::Address& listen, std::string& error) {
 void CtlLoop::handle_commands(std::int64_t now_ns) {
   for (std::size_t i = 0; i < inbox_.n_commands; ++i) {
     const protocol::Command& c = inbox_.commands[i];
-    const CommandOutcome out = ctl_.on_command(c, now_ns);
+    const Outcome out = controller_->on_command(c, now_ns);
     if (out.ok()) {
       protocol::Ack a;
       a.request_id = c.request_id;
       a.ref_seq = inbox_.command_seq[i];
       a.ref_type = MsgType::kCommand;
       a.command = static_cast<std::uint8_t>(c.code);
-      a.mode = ctl_.mode();
+      a.mode = controller_->mode();
       link_.send(a, now_ns);
       if (c.code == CommandCode::kGetState) next_state_ns_ = now_ns;
     } else {
@@ -44,19 +71,19 @@ void CtlLoop::handle_commands(std::int64_t now_ns) {
 
 void CtlLoop::handle_goal(std::int64_t now_ns) {
   if (!inbox_.has_goal) return;
-  const protocol::Reason r = ctl_.on_goal(inbox_.goal, now_ns);
-  if (r == protocol::Reason::kNone) return;
+  const Outcome out = controller_->on_goal(inbox_.goal, now_ns);
+  if (out.ok()) return;
   protocol::Nack n;
   n.request_id = inbox_.goal.goal_id;
   n.ref_seq = inbox_.goal_seq;
   n.ref_session = link_.endpoint().session_id();
   n.ref_type = static_cast<std::uint8_t>(MsgType::kGoal);
-  n.reason = r;
+  n.reason = out.reason;
   link_.send(n, now_ns);
 }
 
 void CtlLoop::report_faults(std::int64_t now_ns) {
-  const std::uint32_t faults = ctl_.faults();
+  const std::uint32_t faults = controller_->faults();
   if (faults == reported_faults_) return;
   for (std::uint8_t bit = 0; bit < protocol::kFaultCodeCount; ++bit) {
     const std::uint32_t m = 1U << bit;
@@ -66,9 +93,12 @@ void CtlLoop::report_faults(std::int64_t now_ns) {
     e.active_faults = faults;
     e.code = static_cast<protocol::FaultCode>(bit);
     e.raised = (faults & m) != 0;
-    // The stand-in controller's reactions: a dead link stops and disables, the rest hold.
-    e.reaction = e.code == protocol::FaultCode::kLinkDead ? protocol::Reaction::kDisable
-                                                          : protocol::Reaction::kHold;
+    e.reaction = reaction_of(e.code);
+    const Verdict& v = controller_->last_verdict();
+    if (e.raised && (v.raised & m) != 0) {
+      e.value = static_cast<float>(v.value);
+      e.joint = v.joint;
+    }
     link_.send(e, now_ns);
   }
   reported_faults_ = faults;
@@ -77,7 +107,7 @@ void CtlLoop::report_faults(std::int64_t now_ns) {
 void CtlLoop::cycle(std::int64_t now_ns, bool overrun) {
   if (!started_) {
     started_ = true;
-    prev_ns_ = now_ns - cfg_.period_ns;
+    prev_ns_ = now_ns - board_.period_ns;
     next_state_ns_ = now_ns;
     next_roll_ns_ = now_ns + 1'000'000'000;
   }
@@ -87,14 +117,14 @@ void CtlLoop::cycle(std::int64_t now_ns, bool overrun) {
 
   inbox_.clear();
   link_.receive(now_ns, inbox_, cfg_.max_frames_per_cycle);
-  if (inbox_.session_opened) ctl_.on_session_opened();
+  if (inbox_.session_opened) controller_->on_session_opened(now_ns);
   handle_commands(now_ns);
   handle_goal(now_ns);
-  ctl_.step(now_ns, dt_s, link_.endpoint().last_rx_ns());
-  link_.endpoint().set_status(static_cast<std::uint8_t>(ctl_.mode()));
+  controller_->step(now_ns, dt_s, link_.endpoint().last_rx_ns(), overrun);
+  link_.endpoint().set_status(static_cast<std::uint8_t>(controller_->mode()));
   report_faults(now_ns);
   if (now_ns >= next_state_ns_) {
-    protocol::State s = ctl_.state(now_ns);
+    protocol::State s = controller_->state(now_ns);
     s.loop = stats_.snapshot();
     link_.send(s, now_ns);
     next_state_ns_ = now_ns + state_every_ns_;

@@ -6,29 +6,38 @@
 #include <cstdint>
 #include <string>
 
+#include <memory>
+
 #include "app/period_stats.hpp"
-#include "app/point_controller.hpp"
+#include "board/board.hpp"
+#include "bus/sim_bus.hpp"
+#include "control/joint_controller.hpp"
+#include "kinematics/factory.hpp"
 #include "link/controller_link.hpp"
 
 namespace sonoservo::fw {
 
 struct CtlLoopConfig {
-  std::int64_t period_ns = 1'000'000;
   double state_hz = 50.0;
   std::size_t max_frames_per_cycle = 32;
   protocol::EndpointConfig link;
-  PointControllerConfig controller;
 };
 
 class CtlLoop {
  public:
-  CtlLoop(const protocol::Key& key, const CtlLoopConfig& cfg, protocol::RandomSource rng = {});
+  /// Builds the kinematics and the (simulated) joint bus of `board`. Check ok() afterwards.
+  CtlLoop(const protocol::Key& key, const Board& board, const CtlLoopConfig& cfg,
+          protocol::RandomSource rng = {});
+  /// False when the board's kinematics or bus could not be built (see error()).
+  [[nodiscard]] bool ok() const { return controller_ != nullptr; }
+  [[nodiscard]] const std::string& error() const { return error_; }
   bool open(const protocol_io::Address& listen, std::string& error);
   /// One cycle at time `now_ns`; `overrun` when the wake-up missed its deadline.
   void cycle(std::int64_t now_ns, bool overrun);
 
   [[nodiscard]] ControllerLink& link() { return link_; }
-  [[nodiscard]] const PointController& controller() const { return ctl_; }
+  [[nodiscard]] const JointController& controller() const { return *controller_; }
+  [[nodiscard]] SimBus* sim_bus() { return sim_bus_.get(); }
   [[nodiscard]] const PeriodStats& stats() const { return stats_; }
 
  private:
@@ -37,8 +46,12 @@ class CtlLoop {
   void report_faults(std::int64_t now_ns);
 
   CtlLoopConfig cfg_;
+  Board board_;
   ControllerLink link_;
-  PointController ctl_;
+  KinematicsStorage kin_storage_;
+  std::unique_ptr<SimBus> sim_bus_;  // built at start-up; only a simulated bus exists so far
+  std::unique_ptr<JointController> controller_;
+  std::string error_;
   PeriodStats stats_;
   Inbox inbox_;
   std::int64_t state_every_ns_;

@@ -10,16 +10,19 @@ int run(int argc, char** argv) {
   sonoservo::fw::CtlOptions opt;
   CLI::App app{
       "sonoservo-ctl: the real-time controller. Listens for authenticated sonoservo frames "
-      "(GOAL, COMMAND, HEARTBEAT) and reports STATE.\nThis build drives a simulated Cartesian "
-      "point robot; joint buses and boards arrive with the controller issue."};
+      "(GOAL, COMMAND, HEARTBEAT), runs the robot of --board at the board's period and reports "
+      "STATE.\nThis build drives the board's joints through the in-process simulated bus; real "
+      "joint buses (CANopen, Modbus) arrive with the joint-bus issue."};
+  opt.board_path = SONOSERVO_DEFAULT_BOARD;
+  app.add_option("--board", opt.board_path, "robot description, boards/NAME.yaml")
+      ->capture_default_str();
   app.add_option("--key", opt.key_path, "pre-shared key file (sonoservo keygen), mode 0600")
       ->required();
   app.add_option("--listen", opt.listen, "UDP address to listen on, host:port or [v6]:port")
       ->capture_default_str();
-  double period_us = 1000.0;
-  app.add_option("--period-us", period_us, "control period [us]")
-      ->check(CLI::Range(100.0, 100000.0))
-      ->capture_default_str();
+  double period_us = 0.0;
+  app.add_option("--period-us", period_us, "control period [us] (default: the board's)")
+      ->check(CLI::Range(100.0, 100000.0));
   app.add_option("--state-hz", opt.state_hz, "STATE telemetry rate [Hz]")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
@@ -32,6 +35,10 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0, 99));
   app.add_option("--cpu", opt.cpu, "pin the control loop to this CPU")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--overrun-limit", opt.overrun_limit,
+                 "consecutive deadline overruns that cause a controlled stop (default: the "
+                 "board's)")
+      ->check(CLI::Range(1, 100000));
   app.add_flag("--require-rt", opt.require_rt,
                "refuse to start unless memory locking and the requested priority/affinity work");
   CLI11_PARSE(app, argc, argv);

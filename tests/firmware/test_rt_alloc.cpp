@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "board/board_loader.hpp"
 #include "ctl_loop.hpp"
 #include "rt/rt_setup.hpp"
 #include "test_random.hpp"
@@ -111,9 +112,12 @@ struct Host {
 
 TEST(RtAlloc, NoAllocationOrPageFaultIn10000CyclesWithTraffic) {
   test::DeterministicBytes ctl_rng(5), host_rng(6);
-  CtlLoopConfig cfg;
-  CtlLoop loop(test::test_key(), cfg, ctl_rng.source());
+  Board board;
   std::string err;
+  ASSERT_TRUE(load_board(SONOSERVO_BOARDS_DIR "/sim3.yaml", board, err)) << err;
+  CtlLoopConfig cfg;
+  CtlLoop loop(test::test_key(), board, cfg, ctl_rng.source());
+  ASSERT_TRUE(loop.ok()) << loop.error();
   protocol_io::Address listen;
   ASSERT_TRUE(protocol_io::resolve("127.0.0.1", 0, listen, err));
   ASSERT_TRUE(loop.open(listen, err)) << err;
@@ -142,7 +146,8 @@ TEST(RtAlloc, NoAllocationOrPageFaultIn10000CyclesWithTraffic) {
   c.request_id = 1;
   c.code = CommandCode::kStartup;
   host.send(c, t);
-  run(5, goal_id);
+  run(100, goal_id);  // the simulated drives take 20 cycles to enable
+  ASSERT_EQ(loop.controller().mode(), Mode::kIdle);
   c.request_id = 2;
   c.code = CommandCode::kFollow;
   host.send(c, t);

@@ -32,6 +32,10 @@ printf 'abcd\n' >"$dir/short" && chmod 600 "$dir/short"
 expect_fail_with "ctl refuses a wrong-size key" "wrong size" "$ctl" --key "$dir/short"
 expect_fail_with "ctl refuses a bad listen address" "--listen" "$ctl" --key "$dir/k" --listen "127.0.0.1:99999"
 
+printf 'name: broken\nid: 1\nbus: teleport\n' >"$dir/broken.yaml"
+expect_fail_with "ctl names the board file and line of an error" "broken.yaml:3" "$ctl" --key "$dir/k" --board "$dir/broken.yaml"
+expect_fail_with "ctl refuses a missing board" "nope.yaml" "$ctl" --key "$dir/k" --board "$dir/nope.yaml"
+
 if timeout 10 "$ctl" --key "$dir/k" --listen 127.0.0.1:0 --duration 0.3 --quiet; then
   ok "ctl runs for --duration and exits 0"
 else

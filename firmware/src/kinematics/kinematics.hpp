@@ -72,17 +72,22 @@ struct IkTarget {
 
 enum class IkStatus : std::uint8_t {
   kOk,
-  kUnreachable,     ///< outside the reachable set
-  kJointLimit,      ///< every solution violates a joint limit
-  kNearSingular,    ///< solved, but close to a singularity (damped; accuracy reduced)
-  kNotConverged,    ///< numeric IK did not reach tolerance within its iteration budget
-  kUnsupported,     ///< the robot cannot do what was asked (e.g. roll on the 5-DOF arm)
+  kUnreachable,   ///< outside the reachable set
+  kJointLimit,    ///< every solution violates a joint limit
+  kNearSingular,  ///< solved, but close to a singularity (damped; accuracy reduced)
+  kNotConverged,  ///< numeric IK did not reach tolerance within its iteration budget
+  kUnsupported,   ///< the robot cannot do what was asked (e.g. roll on the 5-DOF arm)
 };
 
+/// Outcome of Kinematics::inverse. `out` holds a solution only for kOk and kNearSingular; for
+/// every other status it is set to the seed (the caller holds the robot where it is).
 struct IkResult {
   IkStatus status = IkStatus::kOk;
   double position_error_mm = 0.0;  ///< |FK(solution) − target| reached
-  int iterations = 0;
+  int iterations = 0;              ///< numeric solvers: iterations used; analytic: 0
+  /// Tool-axis angle to `direction` (has_direction) or rotation angle to `orientation`
+  /// (has_orientation) reached [rad]; 0 for position-only targets.
+  double orientation_error_rad = 0.0;
 };
 
 /// A robot's kinematics. Implementations hold only fixed-size members; create them at
@@ -91,8 +96,15 @@ class Kinematics {
  public:
   virtual ~Kinematics() = default;
   [[nodiscard]] virtual std::size_t n_joints() const = 0;
+  /// Tool pose for joints `q` (entries past n_joints() are ignored). Robots whose actuated
+  /// joints do not determine an orientation (Cartesian stage, PHANToM with its passive gimbal)
+  /// report the identity orientation.
   [[nodiscard]] virtual ToolPose forward(const JointVector& q) const = 0;
   /// Solves for `target` starting from `seed` (the current joints: picks the nearest branch).
+  /// Never allocates; bounded time. A target with non-finite values, or a zero `direction` or
+  /// `orientation` it asks for, is kUnreachable. Robots with fewer than 5 joints answer
+  /// kUnsupported to has_direction, fewer than 6 to has_orientation (the 5-DOF arm always).
+  /// Entries of `out` past n_joints() are zero.
   virtual IkResult inverse(const IkTarget& target, const JointVector& seed,
                            JointVector& out) const = 0;
   /// Linear-velocity Jacobian of the tool point [mm/rad or mm/mm], 3 × n in a 3 × 8 matrix.

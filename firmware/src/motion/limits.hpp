@@ -1,4 +1,6 @@
-// Limits of Cartesian path generation [mm, s].
+// Limits of Cartesian path generation [mm, s]. Each bounds the Euclidean norm of the 3-D vector
+// (speed, ‖acceleration‖, ‖jerk‖), not a per-axis value; all must be finite and > 0
+// (JerkLimitedPath::limits_valid).
 #pragma once
 
 namespace sonoservo::fw {

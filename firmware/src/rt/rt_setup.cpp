@@ -38,8 +38,8 @@ RtReport apply_rt(const RtRequest& r) {
   if (r.lock_memory) {
     // Keep freed memory in the process and serve large blocks from the heap, not fresh mmaps,
     // so a free after start-up cannot unmap locked pages and a later allocation fault them in.
-    mallopt(M_TRIM_THRESHOLD, -1);
-    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, -1);  // NOLINT(concurrency-mt-unsafe): start-up, one thread
+    mallopt(M_MMAP_MAX, 0);         // NOLINT(concurrency-mt-unsafe): start-up, one thread
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       rep.memory_locked = true;
     } else {

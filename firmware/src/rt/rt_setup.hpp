@@ -11,8 +11,8 @@ struct RtRequest {
   int priority = 0;  ///< SCHED_FIFO priority 1..99; 0 = do not change the scheduler
   int cpu = -1;      ///< pin the calling thread to this CPU; −1 = do not pin
   bool lock_memory = true;
-  std::size_t stack_prefault_bytes = 256 * 1024;
-  std::size_t heap_prefault_bytes = 8 * 1024 * 1024;
+  std::size_t stack_prefault_bytes = std::size_t{256} * 1024;
+  std::size_t heap_prefault_bytes = std::size_t{8} * 1024 * 1024;
 };
 
 struct RtReport {

@@ -31,6 +31,18 @@ std::int64_t now_ns() {
       .count();
 }
 
+bool g_quiet = false;
+
+// Progress output, silenced by --quiet.
+[[gnu::format(printf, 1, 2)]] void say(const char* fmt, ...) {
+  if (g_quiet) return;
+  va_list ap;
+  va_start(ap, fmt);
+  std::vprintf(fmt, ap);  // NOLINT(clang-analyzer-valist.Uninitialized): va_start above
+  va_end(ap);
+  std::fflush(stdout);
+}
+
 // Pumps the link and keeps what the demo needs to know.
 class DemoSession {
  public:
@@ -49,6 +61,12 @@ class DemoSession {
         if (a->request_id == waiting_id_) answered_ = true, refused_ = Reason::kNone;
       } else if (const auto* n = std::get_if<Nack>(&r.message)) {
         last_nack = *n;
+        const std::uint64_t bit = 1ULL << (static_cast<unsigned>(n->reason) & 63U);
+        if ((nack_reasons & bit) == 0) {
+          say("  controller refused %s %u: %s\n", to_string(static_cast<MsgType>(n->ref_type)),
+              n->request_id, explain(n->reason));
+        }
+        nack_reasons |= bit;
         if (n->ref_type == static_cast<std::uint8_t>(MsgType::kCommand) &&
             n->request_id == waiting_id_) {
           answered_ = true;
@@ -56,7 +74,25 @@ class DemoSession {
         }
       } else if (const auto* f = std::get_if<FaultEvent>(&r.message)) {
         faults.push_back(*f);
+        if (f->raised) {
+          say("  fault raised: %s (reaction: %s)\n", to_string(f->code), to_string(f->reaction));
+        }
       }
+    }
+  }
+
+  /// Receives only: sends nothing, not even heartbeats (a host that hangs) for `seconds`.
+  void go_silent(double seconds) {
+    const std::int64_t end = now_ns() + static_cast<std::int64_t>(seconds * 1e9);
+    RxResult r;
+    while (now_ns() < end) {
+      while (link_.receive_one(now_ns(), r)) {
+        if (r.ok() && r.has_message && std::holds_alternative<State>(r.message)) {
+          state = std::get<State>(r.message);
+          ++states;
+        }
+      }
+      link_.wait(1);
     }
   }
 
@@ -98,6 +134,7 @@ class DemoSession {
   State state;
   std::uint64_t states = 0;
   std::optional<Nack> last_nack;
+  std::uint64_t nack_reasons = 0;  ///< bit r: a NACK with reason r arrived
   std::vector<FaultEvent> faults;
 
  private:
@@ -119,18 +156,6 @@ struct Step {
   const char* what;
   bool ok;
 };
-
-bool g_quiet = false;
-
-// Progress output, silenced by --quiet.
-[[gnu::format(printf, 1, 2)]] void say(const char* fmt, ...) {
-  if (g_quiet) return;
-  va_list ap;
-  va_start(ap, fmt);
-  std::vprintf(fmt, ap);  // NOLINT(clang-analyzer-valist.Uninitialized): va_start above
-  va_end(ap);
-  std::fflush(stdout);
-}
 
 }  // namespace
 
@@ -165,9 +190,12 @@ int run_demo(const DemoOptions& opt) {
     return 1;
   }
   ChildProcess child;
-  if (!child.start(
-          {ctl, "--key", key_path, "--listen", "127.0.0.1:0", "--port-file", port_path, "--quiet"},
-          error)) {
+  // The demo runs on whatever machine it is given, usually not a real-time one: ask for
+  // SCHED_FIFO (granted to root; a warning otherwise) and tolerate longer runs of missed
+  // deadlines than a deployment would (the board's default is 3).
+  if (!child.start({ctl, "--key", key_path, "--listen", "127.0.0.1:0", "--port-file", port_path,
+                    "--quiet", "--rt-priority", "10", "--overrun-limit", "50"},
+                   error)) {
     std::fprintf(stderr, "sonoservo demo: %s\n", error.c_str());
     return 1;
   }
@@ -206,15 +234,17 @@ int run_demo(const DemoOptions& opt) {
         s.wait_for([&link] { return link.endpoint().established(); }, 3.0) &&
             s.wait_for([&s] { return s.states > 0; }, 2.0));
   check("startup acknowledged", s.command(CommandCode::kStartup) == Reason::kNone);
+  check("drives enabled", s.wait_for([&s] { return s.state.mode == Mode::kIdle; }, 3.0));
   check("home acknowledged", s.command(CommandCode::kHome) == Reason::kNone);
   check("robot homed and idle", s.wait_for([&s] { return s.state.mode == Mode::kIdle; }, 5.0));
   check("follow acknowledged", s.command(CommandCode::kFollow) == Reason::kNone);
 
   // Targets in the robot base frame [mm], visited in turn like the servoing paper's runs.
+  // Successive targets are < 50 mm apart: the sim3 board refuses larger jumps between goals.
   const std::array<std::array<float, 3>, 5> targets{{{20.F, 10.F, 110.F},
-                                                     {-25.F, 15.F, 95.F},
-                                                     {-10.F, -30.F, 130.F},
-                                                     {30.F, -20.F, 120.F},
+                                                     {-15.F, 20.F, 95.F},
+                                                     {-10.F, -15.F, 125.F},
+                                                     {25.F, -20.F, 115.F},
                                                      {0.F, 0.F, 100.F}}};
   const auto goal_period = static_cast<std::int64_t>(1e9 / opt.goal_rate_hz);
   std::vector<double> final_errors;
@@ -254,12 +284,29 @@ int run_demo(const DemoOptions& opt) {
 
   // Out of the workspace: refused with a reason, the robot holds.
   const auto held = s.state.tip_position_mm;
-  s.last_nack.reset();
+  s.nack_reasons = 0;
   stream({0.F, 0.F, 900.F}, true, 0.3);
   check("out-of-workspace goal refused and robot holds",
-        s.last_nack && s.last_nack->reason == Reason::kOutsideWorkspace &&
-            distance(held, s.state.tip_position_mm) < 0.5);
+        (s.nack_reasons & (1ULL << static_cast<unsigned>(Reason::kOutsideWorkspace))) != 0 &&
+            s.state.mode == Mode::kHolding && distance(held, s.state.tip_position_mm) < 0.5);
   check("fault reset acknowledged", s.command(CommandCode::kFaultReset) == Reason::kNone);
+
+  // Watchdogs: the host stops sending anything while the robot follows.
+  auto has = [&s](FaultCode f) {
+    return (s.state.active_faults & (1U << static_cast<unsigned>(f))) != 0;
+  };
+  check("follow again", s.command(CommandCode::kFollow) == Reason::kNone);
+  stream(targets[0], true, 0.3);
+  s.go_silent(0.25);
+  check("host silent 250 ms: robot holds (link-lost)",
+        s.state.mode == Mode::kHolding && has(FaultCode::kLinkLost));
+  s.go_silent(0.45);
+  check("host silent 700 ms: controlled stop, drives disabled (link-dead)",
+        s.state.mode == Mode::kFault && has(FaultCode::kLinkDead));
+  check("fault reset after the host is back", s.command(CommandCode::kFaultReset) == Reason::kNone);
+  check("robot off after reset", s.wait_for([&s] { return s.state.mode == Mode::kOff; }, 1.0));
+  check("startup again acknowledged", s.command(CommandCode::kStartup) == Reason::kNone);
+  s.wait_for([&s] { return s.state.mode == Mode::kIdle; }, 3.0);
   check("stop acknowledged", s.command(CommandCode::kStop) == Reason::kNone);
   check("shutdown acknowledged", s.command(CommandCode::kShutdown) == Reason::kNone);
   s.wait_for([&s] { return s.state.mode == Mode::kOff; }, 1.0);

@@ -1,0 +1,132 @@
+// The joint-level controller: mode machine, safety supervisor, port projection, jerk-limited
+// Cartesian path, inverse kinematics and joint control, over any JointBus. One step() per
+// control cycle. Pure logic: time is an argument; everything is sized at construction and
+// step() does not allocate.
+//
+// Data flow of a cycle while following:
+//   GOAL tip target p_R ─ supervisor.check_goal ─ port (fulcrum) projection → tool-point goal
+//   ─ JerkLimitedPath.retarget … step(dt) → tool setpoint ─ IK (seeded with the last joint
+//   setpoint) → q_ref ─ joint PD + feedforward (torque drives) or q_ref (position drives) ─ bus
+// Point-to-point moves in joint space (home, workspace view, move-joint) use one jerk-limited
+// generator per joint instead.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "app/mode_machine.hpp"
+#include "board/board.hpp"
+#include "bus/joint_bus.hpp"
+#include "kinematics/kinematics.hpp"
+#include "motion/jerk_limited.hpp"
+#include "safety/supervisor.hpp"
+#include "sonoservo/protocol/messages.hpp"
+
+namespace sonoservo::fw {
+
+/// Answer to a command: ACK (reason kNone) or NACK with the reason; nothing moved on a NACK.
+struct Outcome {
+  protocol::Reason reason = protocol::Reason::kNone;
+  [[nodiscard]] bool ok() const { return reason == protocol::Reason::kNone; }
+};
+
+/// External inputs sampled each cycle (force sensor, e-stop line).
+struct ExternalInputs {
+  double force_n = 0.0;
+  bool estop = false;
+};
+
+/// Supervisor limits from a board.
+SafetyConfig safety_config_from_board(const Board& b);
+
+/// Fulcrum projection: the instrument passes through the port, so the wrist lies on the line
+/// from the tip through the port, δ from the tip: p_W = p_R + δ·(b_R − p_R)/‖b_R − p_R‖.
+/// This is eq. 3 of the servoing paper with the direction of the unit vector reversed (as
+/// printed, eq. 3 puts the wrist beyond the tip, on the side away from the port). False when
+/// the tip is at the port.
+bool fulcrum_wrist_from_tip(const PortConfig& port, const Eigen::Vector3d& tip_mm,
+                            Eigen::Vector3d& wrist_mm);
+/// Inverse: the tip δ from the wrist along the line through the port.
+bool fulcrum_tip_from_wrist(const PortConfig& port, const Eigen::Vector3d& wrist_mm,
+                            Eigen::Vector3d& tip_mm);
+
+class JointController {
+ public:
+  /// `kin` and `bus` must outlive the controller. The robot starts off, at the bus's current
+  /// position.
+  JointController(const Board& board, const Kinematics& kin, JointBus& bus);
+
+  Outcome on_command(const protocol::Command& c, std::int64_t now_ns);
+  Outcome on_goal(const protocol::Goal& g, std::int64_t now_ns);
+  /// A new host session replaced the old one: following and moves commanded by the old host
+  /// stop here (hold).
+  void on_session_opened(std::int64_t now_ns);
+  /// One control cycle of length dt_s ending at now_ns. `last_host_rx_ns`: last authentic frame.
+  void step(std::int64_t now_ns, double dt_s, std::int64_t last_host_rx_ns, bool overrun,
+            const ExternalInputs& ext = {});
+
+  [[nodiscard]] protocol::State state(std::int64_t now_ns) const;
+  [[nodiscard]] protocol::Mode mode() const { return mode_; }
+  [[nodiscard]] std::uint32_t faults() const { return supervisor_.active(); }
+  /// Faults raised in the last step (for FAULT events) and the detail of the first.
+  [[nodiscard]] const Verdict& last_verdict() const { return verdict_; }
+  /// Instrument tip (port robots) or tool point, from the measured joints [mm].
+  [[nodiscard]] Eigen::Vector3d tip_mm() const;
+  [[nodiscard]] const JointVector& q_measured() const { return q_meas_; }
+  [[nodiscard]] const JointVector& q_reference() const { return q_ref_; }
+  [[nodiscard]] const Board& board() const { return board_; }
+
+ private:
+  enum class Space : std::uint8_t { kNone, kCartesian, kJoint };
+  enum class AfterStop : std::uint8_t { kHold, kOff, kFault };
+
+  bool apply(Event e);
+  Outcome refuse_if_latched() const;
+  void start_joint_move(const JointVector& target);
+  bool start_cartesian_move(const Eigen::Vector3d& tool_target_mm, double speed_mm_s);
+  void brake();
+  void sync_to_measured();
+  void react(const Verdict& v);
+  void run_motion(double dt_s);
+  void command_joints(double dt_s);
+  [[nodiscard]] bool motion_settled() const;
+  [[nodiscard]] bool tool_goal_from_tip(const Eigen::Vector3d& tip_mm,
+                                        Eigen::Vector3d& tool_mm) const;
+
+  const Board& board_;
+  const Kinematics& kin_;
+  JointBus& bus_;
+  Supervisor supervisor_;
+  JerkLimitedPath path_;
+  std::array<JerkLimitedPath, kMaxJoints> joint_path_;
+  std::size_t n_;
+
+  protocol::Mode mode_ = protocol::Mode::kOff;
+  Space space_ = Space::kNone;
+  AfterStop after_stop_ = AfterStop::kHold;
+  bool resume_on_valid_ = false;
+  bool view_after_hold_ = false;
+  PortConfig port_;
+
+  JointVector q_meas_ = JointVector::Zero();
+  JointVector qd_meas_ = JointVector::Zero();
+  JointVector q_ref_ = JointVector::Zero();
+  JointVector qd_ref_ = JointVector::Zero();
+  JointVector qdd_ref_ = JointVector::Zero();
+  JointVector effort_ = JointVector::Zero();
+  Eigen::Vector3d tool_ref_mm_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tool_vel_ref_mm_s_ = Eigen::Vector3d::Zero();
+
+  std::array<JointFeedback, kMaxJoints> feedback_{};
+  std::array<JointCommand, kMaxJoints> command_{};
+  Verdict verdict_;
+  std::uint32_t last_goal_id_ = 0;
+  bool have_goal_ = false;
+  bool target_valid_ = true;
+  std::int64_t last_goal_ns_ = 0;
+  std::int64_t last_host_rx_ns_ = 0;
+  std::int64_t now_ns_ = 0;
+  bool homed_ = false;
+};
+
+}  // namespace sonoservo::fw
