@@ -7,7 +7,7 @@ packages=(
   clang clang-tidy clang-format libclang-rt-14-dev
   libsodium-dev libeigen3-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  iproute2 procps
+  iproute2 procps rt-tests
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -55,10 +55,12 @@ endif()
 sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp)
 target_link_libraries(test_host PRIVATE sonoservo_host)
 
-if(TARGET sonoservo_safety AND TARGET sonoservo_motion)
-  sonoservo_test(test_safety firmware/test_supervisor.cpp)
-  target_link_libraries(test_safety PRIVATE sonoservo_safety)
-endif()
+sonoservo_test(test_safety firmware/test_supervisor.cpp)
+target_link_libraries(test_safety PRIVATE sonoservo_safety)
+
+sonoservo_test(test_control firmware/test_joint_controller.cpp)
+target_link_libraries(test_control PRIVATE sonoservo_control sonoservo_board)
+target_compile_definitions(test_control PRIVATE SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
 
 # Controller modules, each with its own test executable.
 foreach(module motion kinematics board)
@@ -80,6 +82,15 @@ if(benchmark_FOUND)
   add_executable(bench_protocol bench/bench_protocol.cpp)
   target_link_libraries(bench_protocol PRIVATE sonoservo_protocol_io benchmark::benchmark
                         sonoservo_test_flags)
+  add_executable(bench_controller bench/bench_controller.cpp)
+  target_link_libraries(bench_controller PRIVATE sonoservo_control sonoservo_board
+                        sonoservo_test_flags)
+  target_compile_definitions(bench_controller PRIVATE
+    SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
+  add_test(NAME bench.controller_smoke COMMAND bench_controller 500)
+  add_executable(bench_loop bench/bench_loop.cpp)
+  target_link_libraries(bench_loop PRIVATE sonoservo_fw sonoservo_test_flags)
+  target_compile_definitions(bench_loop PRIVATE SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
   # Smoke run in the test suite so the bench keeps working; figures come from running it alone.
   add_test(NAME bench.protocol_smoke COMMAND bench_protocol --smoke)
   set_tests_properties(bench.protocol_smoke PROPERTIES TIMEOUT 120)

@@ -112,7 +112,8 @@ void CtlLoop::cycle(std::int64_t now_ns, bool overrun) {
     next_roll_ns_ = now_ns + 1'000'000'000;
   }
   stats_.add(now_ns - prev_ns_, overrun);
-  const double dt_s = static_cast<double>(now_ns - prev_ns_) * 1e-9;
+  const std::int64_t dt_ns = now_ns - prev_ns_;
+  const double dt_s = static_cast<double>(dt_ns) * 1e-9;
   prev_ns_ = now_ns;
 
   inbox_.clear();
@@ -121,6 +122,8 @@ void CtlLoop::cycle(std::int64_t now_ns, bool overrun) {
   handle_commands(now_ns);
   handle_goal(now_ns);
   controller_->step(now_ns, dt_s, link_.endpoint().last_rx_ns(), overrun);
+  // The simulated plant moves by the same time (a real bus's drives move by themselves).
+  sim_bus_->advance(dt_ns);
   link_.endpoint().set_status(static_cast<std::uint8_t>(controller_->mode()));
   report_faults(now_ns);
   if (now_ns >= next_state_ns_) {

@@ -103,6 +103,7 @@ void JointController::sync_to_measured() {
   qdd_ref_.setZero();
   tool_ref_mm_ = kin_.forward(q_meas_).position_mm;
   tool_vel_ref_mm_s_.setZero();
+  dt_prev_s_ = 0.0;
   path_.reset(tool_ref_mm_);
   for (std::size_t i = 0; i < n_; ++i) {
     joint_path_[i].reset(scalar(q_meas_[static_cast<Eigen::Index>(i)]));
@@ -111,10 +112,26 @@ void JointController::sync_to_measured() {
 }
 
 void JointController::start_joint_move(const JointVector& target) {
-  if (space_ == Space::kCartesian || space_ == Space::kNone) {
-    // Continue from where the reference is, with its current joint velocity.
+  bool at_rest = space_ != Space::kJoint;
+  if (space_ == Space::kJoint) at_rest = motion_settled();
+  if (at_rest) {
+    // Joint speeds are scaled so that the tool point stays under the Cartesian speed limit:
+    // its speed is at most Σ lever_i·|q̇_i|, with lever_i the tool-point Jacobian column norm
+    // (the larger of start and target, with a 25 % margin for the poses in between).
+    const auto j0 = kin_.position_jacobian(q_ref_);
+    const auto j1 = kin_.position_jacobian(target);
+    double tool_speed = 0.0;
     for (std::size_t i = 0; i < n_; ++i) {
-      joint_path_[i].reset(scalar(q_ref_[static_cast<Eigen::Index>(i)]));
+      const auto c = static_cast<Eigen::Index>(i);
+      const double lever = 1.25 * std::max(j0.col(c).norm(), j1.col(c).norm());
+      tool_speed += lever * board_.joints[i].velocity_max;
+    }
+    const double cap = 0.9 * board_.safety.cartesian_speed_max_mm_s;
+    const double scale = tool_speed > cap ? cap / tool_speed : 1.0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      PathLimits lim = joint_limits(board_.joints[i]);
+      lim.v_max_mm_s *= scale;
+      joint_path_[i] = JerkLimitedPath(lim, scalar(q_ref_[static_cast<Eigen::Index>(i)]));
     }
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -272,10 +289,12 @@ Outcome JointController::on_goal(const protocol::Goal& g, std::int64_t now_ns) {
   }
   const Eigen::Vector3d tip{g.position_mm[0], g.position_mm[1], g.position_mm[2]};
   if (auto r = refuse_if_latched(); !r.ok()) return r;
-  const GoalCheck chk = supervisor_.check_goal(tip);
-  if (!chk.ok()) return {chk.reason};  // a workspace fault reacts in the next step()
+  // The workspace bounds the tool point (the wrist, for a robot holding an instrument through
+  // a port), so the goal is checked after projection through the port.
   Eigen::Vector3d tool;
   if (!tool_goal_from_tip(tip, tool)) return {Reason::kOutOfRange};
+  const GoalCheck chk = supervisor_.check_goal(tool);
+  if (!chk.ok()) return {chk.reason};  // a workspace fault reacts in the next step()
   JointVector q;
   IkTarget ik;
   ik.position_mm = tool;
@@ -383,7 +402,11 @@ void JointController::run_motion(double dt_s) {
     }
   }
   qd_ref_ = (q_ref_ - q_prev) / dt_s;
-  qdd_ref_ = (qd_ref_ - qd_prev) / dt_s;
+  // qd_ref_ values are averages over their steps, whose midpoints are (dt + dt_prev)/2 apart;
+  // dividing by dt alone would overstate the acceleration whenever the period jitters.
+  const double dt_mid = 0.5 * (dt_s + (dt_prev_s_ > 0.0 ? dt_prev_s_ : dt_s));
+  qdd_ref_ = (qd_ref_ - qd_prev) / dt_mid;
+  dt_prev_s_ = dt_s;
   if (space_ == Space::kJoint) {
     tool_vel_ref_mm_s_ = kin_.position_jacobian(q_ref_) * qd_ref_;
   }
@@ -501,7 +524,6 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
   if (mode_ != Mode::kOff && mode_ != Mode::kFault && mode_ != Mode::kEnabling) {
     command_joints(dt_s);
   }
-  bus_.advance(static_cast<std::int64_t>(dt_s * 1e9));
 }
 
 Eigen::Vector3d JointController::tip_mm() const {

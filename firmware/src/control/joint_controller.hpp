@@ -4,8 +4,9 @@
 // step() does not allocate.
 //
 // Data flow of a cycle while following:
-//   GOAL tip target p_R ─ supervisor.check_goal ─ port (fulcrum) projection → tool-point goal
-//   ─ JerkLimitedPath.retarget … step(dt) → tool setpoint ─ IK (seeded with the last joint
+//   GOAL tip target p_R ─ port (fulcrum) projection → tool-point goal ─ supervisor.check_goal
+//   (the board's workspace bounds the tool point) ─ JerkLimitedPath.retarget … step(dt) →
+//   tool setpoint ─ IK (seeded with the last joint
 //   setpoint) → q_ref ─ joint PD + feedforward (torque drives) or q_ref (position drives) ─ bus
 // Point-to-point moves in joint space (home, workspace view, move-joint) use one jerk-limited
 // generator per joint instead.
@@ -126,6 +127,7 @@ class JointController {
   std::int64_t last_goal_ns_ = 0;
   std::int64_t last_host_rx_ns_ = 0;
   std::int64_t now_ns_ = 0;
+  double dt_prev_s_ = 0.0;  ///< length of the previous cycle [s], 0 after a re-sync
   bool homed_ = false;
 };
 

@@ -292,8 +292,9 @@ IkResult solve_dls(const DhChain& chain, const IkTarget& target, const JointVect
   TaskJacobian jc;
   bool stalled = false;
   int slow = 0;
-  int it = 0;
-  for (; it < opt.max_iterations && !converged(cur); ++it) {
+  int iterations = 0;
+  while (iterations < opt.max_iterations && !converged(cur)) {
+    ++iterations;
     task_jacobian(chain, task, inv_scale, cur, j);
     // A large residual that hardly shrinks: creeping towards a boundary the chain cannot pass
     // (Gauss–Newton converges slowly on such large-residual problems).
@@ -362,7 +363,7 @@ IkResult solve_dls(const DhChain& chain, const IkTarget& target, const JointVect
   }
 
   IkResult result;
-  result.iterations = it;
+  result.iterations = iterations;
   result.position_error_mm = cur.position_error_mm;
   result.orientation_error_rad = cur.angle_error_rad;
   task_jacobian(chain, task, inv_scale, cur, j);

@@ -27,8 +27,11 @@
 namespace sonoservo::fw {
 
 struct NumericIkOptions {
-  int max_iterations = 100;  ///< outer iterations; each costs ≤ 2 + max_backtracks FK calls
-  int max_backtracks = 6;    ///< step halvings per iteration before giving up (stall)
+  /// Outer iterations; each costs one Jacobian, ≤ n + 1 eigen-decompositions of ≤ 6 × 6 and
+  /// ≤ 1 + max_backtracks FK evaluations (about 3–5 µs for 6 joints on the development
+  /// machine, so the default budget bounds a solve at roughly 0.5 ms: size it to the loop).
+  int max_iterations = 100;
+  int max_backtracks = 6;  ///< step halvings per iteration before giving up (stall)
   double position_tolerance_mm = 1e-6;
   double angle_tolerance_rad = 1e-9;
   double singular_threshold = 0.02;  ///< ε: damping starts when σ_min < ε (dimensionless)
@@ -78,8 +81,9 @@ DampedStep damped_least_squares_step(const TaskJacobian& j, const TaskVector& e,
 /// - kNearSingular: within the tolerances, or within the near-singular ones, with σ_min < ε;
 /// - kJointLimit: stalled with a joint on a limit that blocks the descent;
 /// - kUnreachable: the target is beyond the chain's reach bound, or the descent stalled
-///   elsewhere (a stall away from limits is a singular point: the boundary of the reachable set,
-///   or, rarely, a local minimum inside it);
+///   elsewhere: no step lowers the error, or a large error hardly shrinks (creeping towards the
+///   boundary of the reachable set; rarely a local minimum inside it, or a near-singular target
+///   the seed lies across a fold from);
 /// - kNotConverged: still progressing when the iteration budget ran out;
 /// - kUnsupported: a direction target with fewer than 5 joints, orientation with fewer than 6.
 /// `out` = solution for kOk/kNearSingular, else the seed.

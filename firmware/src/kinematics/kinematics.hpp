@@ -2,6 +2,10 @@
 // after construction). Lengths in mm, angles in rad. The tool point is the point the motion
 // layer servoes: the PHANToM's wrist (gimbal centre), the 5-DOF arm's probe tip, a serial
 // chain's flange.
+//
+// Implementations (one header each): cartesian3.hpp, phantom_premium.hpp (closed form),
+// arm5.hpp (closed form for its decoupled geometry, else numeric), serial_dh.hpp (numeric,
+// dls.hpp). Construct them with make_kinematics (factory.hpp) into a KinematicsStorage.
 #pragma once
 
 #include <Eigen/Core>
@@ -73,7 +77,7 @@ struct IkTarget {
 enum class IkStatus : std::uint8_t {
   kOk,
   kUnreachable,   ///< outside the reachable set
-  kJointLimit,    ///< every solution violates a joint limit
+  kJointLimit,    ///< every solution violates a joint limit (numeric IK: a limit blocks it)
   kNearSingular,  ///< solved, but close to a singularity (damped; accuracy reduced)
   kNotConverged,  ///< numeric IK did not reach tolerance within its iteration budget
   kUnsupported,   ///< the robot cannot do what was asked (e.g. roll on the 5-DOF arm)

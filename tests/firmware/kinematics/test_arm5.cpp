@@ -138,6 +138,27 @@ TEST(Arm5, RoundTripPositionOnlyNumeric) {
   round_trip(arm5_config(), "Arm5.RoundTripPositionOnlyNumeric", 53, false, 1e-3, 0.0, false);
 }
 
+TEST(Arm5, BoardGeometryUsesClosedForm) {
+  // The geometry of boards/arm5.yaml (copied here: this suite does not read board files): a
+  // 400 + 300 mm SCARA on a 750 mm column, quill, pitch and tilt through the wrist, 270 mm probe.
+  KinematicsConfig c;
+  c.type = KinematicsType::kArm5;
+  c.n_joints = 5;
+  c.dh[0] = link(R, 400.0, 0.0, 750.0);
+  c.dh[1] = link(R, 300.0, 0.0, 0.0);
+  c.dh[2] = link(P, 0.0, -kPi / 2, 0.0);
+  c.dh[3] = link(R, 0.0, -kPi / 2, 0.0, -kPi / 2);
+  c.dh[4] = link(R, 0.0, -kPi / 2, 0.0, kPi / 2);
+  c.tool_mm = Eigen::Vector3d(0.0, 0.0, 270.0);
+  set_range(c, 0, -2.0, 2.0);
+  set_range(c, 1, -2.4, 2.4);
+  set_range(c, 2, -250.0, 0.0);
+  set_range(c, 3, -1.4, 1.4);
+  set_range(c, 4, -1.4, 1.4);
+  EXPECT_TRUE(Arm5Kinematics(c).closed_form());
+  round_trip(c, "Arm5.BoardGeometryUsesClosedForm", 57, true, 1e-6, 1e-9, true);
+}
+
 TEST(Arm5, PicksBranchNearestSeed) {
   KinematicsConfig c = arm5_config();
   set_range(c, 3, -kPi, kPi);
