@@ -7,5 +7,6 @@ clang-format --dry-run --Werror "${files[@]}"
 echo "lint: clang-format clean (${#files[@]} files)"
 [ -f build/compile_commands.json ] || bash scripts/build.sh release
 mapfile -t tidy < <(git ls-files 'protocol/*.cpp' 'firmware/*.cpp' 'host/*.cpp')
-clang-tidy -p build --quiet "${tidy[@]}" 2>/dev/null
+# One clang-tidy per file, as many at a time as there are jobs; any finding fails the run.
+printf '%s\n' "${tidy[@]}" | xargs -P "${JOBS:-$(nproc)}" -n 1 clang-tidy -p build --quiet 2>/dev/null
 echo "lint: clang-tidy clean (${#tidy[@]} files)"
