@@ -95,7 +95,7 @@ void CtlLoop::report_faults(std::int64_t now_ns) {
     e.raised = (faults & m) != 0;
     e.reaction = reaction_of(e.code);
     const Verdict& v = controller_->last_verdict();
-    if (e.raised && (v.raised & m) != 0) {
+    if (e.raised && (v.raised & m) != 0 && v.first == e.code) {
       e.value = static_cast<float>(v.value);
       e.joint = v.joint;
     }

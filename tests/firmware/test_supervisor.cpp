@@ -117,6 +117,7 @@ TEST(Supervisor, InputsForceEstopBus) {
     EXPECT_EQ(v.raised, Supervisor::bit(FaultCode::kForce));
     EXPECT_EQ(v.worst, Reaction::kDisable);
     EXPECT_DOUBLE_EQ(v.value, 5.1);
+    EXPECT_EQ(v.first, FaultCode::kForce);
   }
   {
     Cycles r;
@@ -202,6 +203,7 @@ TEST(Supervisor, GoalChecks) {
   m.tool_cmd_mm = {0, 0, 100};
   const Verdict v = s.check_cycle(in, m);
   EXPECT_EQ(v.raised, Supervisor::bit(FaultCode::kWorkspace));
+  EXPECT_EQ(v.first, FaultCode::kWorkspace);
   EXPECT_EQ(v.worst, Reaction::kHold);
   EXPECT_EQ(s.check_cycle(in, m).raised, 0U);
 }
@@ -220,6 +222,17 @@ TEST(Supervisor, ResetKeepsFaultsWhoseCauseRemains) {
   EXPECT_EQ(left, Supervisor::bit(FaultCode::kEmergencyStop));
   r.in.estop = false;
   EXPECT_EQ(r.s.reset(r.in), 0U);
+}
+
+TEST(Supervisor, StrongestReactionOfAMask) {
+  EXPECT_EQ(strongest_reaction(0), Reaction::kNone);
+  EXPECT_EQ(strongest_reaction(Supervisor::bit(FaultCode::kLinkLost)), Reaction::kHold);
+  EXPECT_EQ(strongest_reaction(Supervisor::bit(FaultCode::kLinkLost) |
+                               Supervisor::bit(FaultCode::kLinkDead)),
+            Reaction::kControlledStop);
+  EXPECT_EQ(
+      strongest_reaction(Supervisor::bit(FaultCode::kOverrun) | Supervisor::bit(FaultCode::kForce)),
+      Reaction::kDisable);
 }
 
 TEST(Supervisor, EveryFaultHasAReaction) {

@@ -326,13 +326,7 @@ void JointController::on_session_opened(std::int64_t /*now_ns*/) {
 
 void JointController::react(const Verdict& v) {
   if (v.raised == 0) return;
-  Reaction worst = Reaction::kNone;
-  for (std::uint8_t b = 0; b < protocol::kFaultCodeCount; ++b) {
-    if ((v.raised & (1U << b)) == 0) continue;
-    const Reaction r = reaction_of(static_cast<FaultCode>(b));
-    if (static_cast<std::uint8_t>(r) > static_cast<std::uint8_t>(worst)) worst = r;
-  }
-  switch (worst) {
+  switch (strongest_reaction(v.raised)) {
     case Reaction::kDisable:
       bus_.disable();
       apply(Event::kFaultDisable);
@@ -395,7 +389,7 @@ void JointController::run_motion(double dt_s) {
       // The path left what the arm can reach: keep the last reachable setpoint and hold.
       Verdict v;
       supervisor_.raise(FaultCode::kJointLimit, v, r.position_error_mm);
-      verdict_.raised |= v.raised;
+      verdict_ = v;
       path_.reset(tool_ref_mm_);
       tool_vel_ref_mm_s_.setZero();
       react(v);
@@ -477,8 +471,8 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
   m.qd_cmd = qd_ref_;
   m.qdd_cmd = qdd_ref_;
   m.torque_cmd = effort_;
-  m.q_meas = powered ? q_meas_ : q_ref_;
-  m.tool_cmd_mm = powered ? tool_ref_mm_ : board_.workspace.centre_mm;
+  m.q_meas = q_meas_;
+  m.tool_cmd_mm = tool_ref_mm_;
   m.tool_vel_cmd_mm_s = tool_vel_ref_mm_s_;
   if (!powered) {
     // Nothing is commanded: only watchdogs and inputs apply.
@@ -491,9 +485,12 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
     if (!contains(board_.workspace, m.tool_cmd_mm)) m.tool_cmd_mm = tool_ref_mm_;
   }
   const Verdict v = supervisor_.check_cycle(in, m);
+  if (verdict_.raised == 0) {  // keep the detail of a fault already raised in run_motion
+    verdict_.first = v.first;
+    verdict_.joint = v.joint;
+    verdict_.value = v.value;
+  }
   verdict_.raised |= v.raised;
-  if (verdict_.joint == 0xFF) verdict_.joint = v.joint;
-  if (verdict_.value == 0.0) verdict_.value = v.value;
   verdict_.worst = v.worst;
   react(v);
 

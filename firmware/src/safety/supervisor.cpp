@@ -32,10 +32,21 @@ Reaction reaction_of(FaultCode f) {
   return Reaction::kDisable;
 }
 
+Reaction strongest_reaction(std::uint32_t mask) {
+  Reaction worst = Reaction::kNone;
+  for (std::uint8_t b = 0; b < protocol::kFaultCodeCount; ++b) {
+    if ((mask & (1U << b)) == 0) continue;
+    const Reaction r = reaction_of(static_cast<FaultCode>(b));
+    if (static_cast<std::uint8_t>(r) > static_cast<std::uint8_t>(worst)) worst = r;
+  }
+  return worst;
+}
+
 void Supervisor::raise(FaultCode f, Verdict& v, double value, std::uint8_t joint) {
   const std::uint32_t b = bit(f);
   if ((active_ & b) != 0) return;
   if (v.raised == 0) {
+    v.first = f;
     v.value = value;
     v.joint = joint;
   }
@@ -61,6 +72,7 @@ GoalCheck Supervisor::check_goal(const Eigen::Vector3d& target_mm) {
 Verdict Supervisor::check_cycle(const CycleInputs& in, const CycleMotion& m) {
   Verdict v;
   v.raised = pending_;
+  if (pending_ != 0) v.first = FaultCode::kWorkspace;  // the only fault check_goal raises
   pending_ = 0;
   // Watchdogs.
   if (in.host_link_matters) {
@@ -115,11 +127,7 @@ Verdict Supervisor::check_cycle(const CycleInputs& in, const CycleMotion& m) {
   const double speed = m.tool_vel_cmd_mm_s.norm();
   if (speed > cfg_.cartesian_speed_mm_s * tol) raise(FaultCode::kSpeedLimit, v, speed);
 
-  for (std::uint8_t b = 0; b < protocol::kFaultCodeCount; ++b) {
-    if ((active_ & (1U << b)) == 0) continue;
-    const Reaction r = reaction_of(static_cast<FaultCode>(b));
-    if (static_cast<std::uint8_t>(r) > static_cast<std::uint8_t>(v.worst)) v.worst = r;
-  }
+  v.worst = strongest_reaction(active_);
   return v;
 }
 

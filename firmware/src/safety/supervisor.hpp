@@ -39,6 +39,9 @@ struct SafetyConfig {
 /// The one reaction of each fault code.
 protocol::Reaction reaction_of(protocol::FaultCode f);
 
+/// The strongest reaction among the faults in `mask` (kNone for an empty mask).
+protocol::Reaction strongest_reaction(std::uint32_t mask);
+
 /// Inputs of one cycle.
 struct CycleInputs {
   std::int64_t now_ns = 0;
@@ -68,9 +71,10 @@ struct CycleMotion {
 /// What the supervisor found: newly raised faults this cycle, the detail of the first one.
 struct Verdict {
   std::uint32_t raised = 0;  ///< FaultCode bits raised this cycle (not active before)
-  protocol::Reaction worst = protocol::Reaction::kNone;  ///< strongest reaction among active
-  std::uint8_t joint = 0xFF;  ///< joint of the first joint-related fault raised
-  double value = 0.0;         ///< measured quantity of the first fault raised
+  protocol::Reaction worst = protocol::Reaction::kNone;        ///< strongest reaction among active
+  protocol::FaultCode first = protocol::FaultCode::kInternal;  ///< first raised (if any)
+  std::uint8_t joint = 0xFF;                                   ///< joint of the first fault raised
+  double value = 0.0;  ///< measured quantity of the first fault raised
 };
 
 /// Refusal of a goal before it becomes a target.
