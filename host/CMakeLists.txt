@@ -6,18 +6,24 @@ add_library(sonoservo_host STATIC
   src/cli/demo.cpp
   src/cli/spawn.cpp
   src/sim/ft_sim.cpp
-  src/cli/sim_volume.cpp)
+  src/cli/sim_volume.cpp
+  src/cli/accuracy_stats.cpp
+  src/cli/accuracy_plan.cpp
+  src/cli/accuracy_report.cpp
+  src/cli/track_accuracy.cpp)
 target_include_directories(sonoservo_host PUBLIC src)
+# Threads: `track accuracy --jobs`.
+find_package(Threads REQUIRED)
 # sonoservo_inputs: the pure RDT codec the simulated Net F/T sensor (src/sim/) encodes with.
 target_link_libraries(sonoservo_host PUBLIC sonoservo_protocol_io sonoservo_inputs
-                      sonoservo_sim_us sonoservo_volume sonoservo_tracking
-                      PRIVATE sonoservo_flags)
+                      sonoservo_sim_us sonoservo_volume sonoservo_tracking sonoservo_detect
+                      Threads::Threads PRIVATE sonoservo_flags)
 
 add_executable(sonoservo src/main.cpp)
 target_link_libraries(sonoservo PRIVATE sonoservo_host CLI11::CLI11 sonoservo_flags)
 
 # Host modules with their own CMakeLists (volume I/O, ...).
-foreach(module volume tracking sim_us)
+foreach(module volume tracking sim_us detect)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(src/${module})

@@ -61,7 +61,8 @@ if(NOT SONOSERVO_SANITIZE)
     SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
 endif()
 
-sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp)
+sonoservo_test(test_host host/test_golden_host.cpp host/test_host_link.cpp
+  host/test_accuracy_stats.cpp)
 target_link_libraries(test_host PRIVATE sonoservo_host)
 
 sonoservo_test(test_safety firmware/test_supervisor.cpp)
@@ -82,7 +83,7 @@ foreach(module motion kinematics board telemetry inputs)
 endforeach()
 
 # Host modules, each with its own test executable.
-foreach(module volume tracking sim_us)
+foreach(module volume tracking sim_us detect)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/host/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(host/${module})
@@ -101,6 +102,15 @@ add_test(NAME integration.inputs
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/inputs_test.sh
           $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl> ${PROJECT_SOURCE_DIR}/boards)
 set_tests_properties(integration.inputs PROPERTIES TIMEOUT 90)
+# Tracking accuracy on synthetic volumes: a short run, and refused options (exit 2, named).
+add_test(NAME integration.track_accuracy
+  COMMAND $<TARGET_FILE:sonoservo> track accuracy --trials 12 --frames-per-segment 6 --quiet
+          --jobs 2 --noise 0.5,1)
+set_tests_properties(integration.track_accuracy PROPERTIES TIMEOUT 60)
+add_test(NAME integration.track_accuracy_options
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_accuracy_test.sh
+          $<TARGET_FILE:sonoservo>)
+set_tests_properties(integration.track_accuracy_options PROPERTIES TIMEOUT 60)
 
 if(benchmark_FOUND)
   add_executable(bench_protocol bench/bench_protocol.cpp)
@@ -124,4 +134,14 @@ if(benchmark_FOUND)
   # Smoke run in the test suite so the bench keeps working; figures come from running it alone.
   add_test(NAME bench.protocol_smoke COMMAND bench_protocol --smoke)
   set_tests_properties(bench.protocol_smoke PROPERTIES TIMEOUT 120)
+  # Tracking pipeline vs a read-only pass over the volume; fails if detect() allocates.
+  add_executable(bench_tracking bench/bench_tracking.cpp)
+  target_link_libraries(bench_tracking PRIVATE sonoservo_host sonoservo_detect sonoservo_sim_us
+                        benchmark::benchmark sonoservo_test_flags)
+  if(NOT SONOSERVO_SANITIZE)
+    target_link_libraries(bench_tracking PRIVATE sonoservo_alloc_counter)
+    target_compile_definitions(bench_tracking PRIVATE SONOSERVO_ALLOC_COUNTER=1)
+  endif()
+  add_test(NAME bench.tracking_smoke COMMAND bench_tracking --smoke)
+  set_tests_properties(bench.tracking_smoke PROPERTIES TIMEOUT 120)
 endif()

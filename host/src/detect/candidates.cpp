@@ -1,0 +1,109 @@
+// Candidate voxels (candidates.hpp). The two inner loops are written so that GCC and Clang
+// vectorise them at -O2/-O3 (fixed trip count, byte max / widening sum, no early exit); no
+// intrinsics, so the code stays portable.
+#include "detect/candidates.hpp"
+
+#include <algorithm>
+
+namespace sonoservo::detect {
+namespace {
+
+std::uint8_t run_maximum(const std::uint8_t* p) {
+  std::uint8_t m = 0;
+  for (std::size_t i = 0; i < kRunLength; ++i) m = std::max(m, p[i]);
+  return m;
+}
+
+/// Smallest level ≥ floor at which at most `budget` entries of `hist` are at or above it.
+std::uint8_t level_for_budget(const std::array<std::size_t, 256>& hist, std::size_t budget,
+                              std::uint8_t floor) {
+  std::size_t above = 0;
+  int level = 256;
+  for (int g = 255; g >= floor; --g) {
+    if (above + hist[static_cast<std::size_t>(g)] > budget) break;
+    above += hist[static_cast<std::size_t>(g)];
+    level = g;
+  }
+  // level == 256: even the top level alone is over budget; keep the top level (ties kept).
+  if (level == 256) {
+    for (int g = 255; g >= floor; --g) {
+      if (hist[static_cast<std::size_t>(g)] > 0) return static_cast<std::uint8_t>(g);
+    }
+    return 255;
+  }
+  return static_cast<std::uint8_t>(level);
+}
+
+}  // namespace
+
+std::uint64_t sum_voxels(std::span<const std::uint8_t> voxels) {
+  std::uint64_t total = 0;
+  const std::size_t n = voxels.size();
+  const std::uint8_t* p = voxels.data();
+  std::size_t i = 0;
+  // Blocks of 4096 bytes summed in 32 bits (cannot overflow: 4096·255 < 2³²), which vectorises.
+  for (; i + 4096 <= n; i += 4096) {
+    std::uint32_t s = 0;
+    for (std::size_t k = 0; k < 4096; ++k) s += p[i + k];
+    total += s;
+  }
+  for (; i < n; ++i) total += p[i];
+  return total;
+}
+
+void find_candidates(std::span<const std::uint8_t> voxels, std::size_t max_candidates,
+                     std::uint8_t min_threshold, CandidateScratch& scratch, Candidates& out) {
+  out.index.clear();
+  out.value.clear();
+  out.threshold = 255;
+  out.hot_runs = 0;
+  const std::size_t n = voxels.size();
+  const std::size_t runs = n / kRunLength;
+  const std::uint8_t* p = voxels.data();
+  scratch.run_max.resize(runs + 1);
+
+  std::array<std::size_t, 256> hist{};
+  for (std::size_t r = 0; r < runs; ++r) {
+    const std::uint8_t m = run_maximum(p + r * kRunLength);
+    scratch.run_max[r] = m;
+    ++hist[m];
+  }
+  // The tail (n not a multiple of the run length) is one more, shorter run.
+  std::uint8_t tail_max = 0;
+  for (std::size_t i = runs * kRunLength; i < n; ++i) tail_max = std::max(tail_max, p[i]);
+  scratch.run_max[runs] = tail_max;
+  ++hist[tail_max];
+
+  const std::uint8_t level = level_for_budget(hist, max_candidates, min_threshold);
+  std::array<std::size_t, 256> kept{};
+  for (std::size_t r = 0; r <= runs; ++r) {
+    if (scratch.run_max[r] < level) continue;
+    ++out.hot_runs;
+    const std::size_t begin = r * kRunLength;
+    const std::size_t end = std::min(n, begin + kRunLength);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (p[i] < level) continue;
+      out.index.push_back(static_cast<std::uint32_t>(i));
+      out.value.push_back(p[i]);
+      ++kept[p[i]];
+    }
+  }
+  out.threshold = level;
+  if (out.size() <= max_candidates) return;
+
+  // Too many voxels in the hot runs: raise the level on their own histogram and compact.
+  const std::uint8_t level2 = level_for_budget(kept, max_candidates, level);
+  std::size_t w = 0;
+  const std::size_t cap = 2 * max_candidates;
+  for (std::size_t k = 0; k < out.size() && w < cap; ++k) {
+    if (out.value[k] < level2) continue;
+    out.index[w] = out.index[k];
+    out.value[w] = out.value[k];
+    ++w;
+  }
+  out.index.resize(w);
+  out.value.resize(w);
+  out.threshold = level2;
+}
+
+}  // namespace sonoservo::detect

@@ -1,0 +1,228 @@
+// The detection pipeline (detector.hpp, docs/detection.md).
+#include "detect/detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <span>
+
+#include "detect/candidates.hpp"
+#include "detect/ridges.hpp"
+#include "detect/strip.hpp"
+#include "detect/surface_fit.hpp"
+
+namespace sonoservo::detect {
+
+std::string_view to_string(DetectStatus s) {
+  switch (s) {
+    case DetectStatus::kOk:
+      return "ok";
+    case DetectStatus::kBadVolume:
+      return "not a 3-D u8 volume with positive spacing";
+    case DetectStatus::kNoInstrument:
+      return "no line of bright voxels";
+    case DetectStatus::kShaftTooShort:
+      return "bright line too short for a shaft";
+    case DetectStatus::kFrameFailed:
+      return "frame A undefined";
+    case DetectStatus::kMarkerNotFound:
+      return "marker not found on the shaft";
+    case DetectStatus::kRidgeCount:
+      return "ridge count differs from the marker model";
+    case DetectStatus::kMarkerRejected:
+      return "ridges refused by eqs. 7-8";
+  }
+  return "unknown";
+}
+
+struct Detector::Work {
+  CandidateScratch cand_scratch;
+  Candidates cand;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::uint8_t> mask;
+  std::vector<Column> cols;
+  std::vector<float> scratch;
+  double min_ridge_gap_mm = 0.0;  // of the marker model, computed once
+};
+
+Detector::Detector(DetectorOptions opt, ClockFn clock)
+    : opt_(std::move(opt)), clock_(clock), work_(std::make_unique<Work>()) {
+  work_->min_ridge_gap_mm = tracking::min_ridge_gap_mm(opt_.marker);
+}
+Detector::~Detector() = default;
+
+void Detector::set_options(const DetectorOptions& opt) {
+  opt_ = opt;
+  work_->min_ridge_gap_mm = tracking::min_ridge_gap_mm(opt_.marker);
+}
+
+namespace {
+
+double elapsed_us(ClockFn clock, std::uint64_t& mark) {
+  if (clock == nullptr) return 0.0;
+  const std::uint64_t now = clock();
+  const double us = static_cast<double>(now - mark) * 1e-3;
+  mark = now;
+  return us;
+}
+
+bool usable(const volume::VolumeView& v) {
+  const auto& g = v.geometry;
+  if (v.element_type != volume::ElementType::kU8 || v.data == nullptr) return false;
+  for (int a = 0; a < 3; ++a) {
+    if (g.dims[static_cast<std::size_t>(a)] < 2) return false;
+    if (!(g.spacing_mm[a] > 0.0) || !std::isfinite(g.spacing_mm[a])) return false;
+  }
+  return g.voxel_count() < (std::size_t{1} << 32);
+}
+
+}  // namespace
+
+const Detection& Detector::detect(const volume::VolumeView& vol) {
+  Detection& r = result_;
+  r = Detection{};
+  std::uint64_t mark = clock_ != nullptr ? clock_() : 0;
+  const std::uint64_t start = mark;
+  auto finish = [&](DetectStatus s) -> const Detection& {
+    r.status = s;
+    if (clock_ != nullptr) r.times.total_us = static_cast<double>(clock_() - start) * 1e-3;
+    return r;
+  };
+  if (!usable(vol)) return finish(DetectStatus::kBadVolume);
+  Work& w = *work_;
+  const auto& g = vol.geometry;
+  const Eigen::Vector3d sp = g.spacing_mm;
+  const std::span<const std::uint8_t> voxels = vol.voxels<std::uint8_t>();
+  const tracking::ImageBox box = tracking::ImageBox::from_grid(g.dims, sp, opt_.depth_axis);
+
+  // 1. Candidates.
+  find_candidates(voxels, opt_.max_candidates, opt_.min_threshold, w.cand_scratch, w.cand);
+  r.candidate_count = w.cand.size();
+  r.threshold = w.cand.threshold;
+  w.points.resize(w.cand.size());
+  const std::size_t nx = g.dims[0];
+  const std::size_t nxy = g.dims[0] * g.dims[1];
+  for (std::size_t k = 0; k < w.cand.size(); ++k) {
+    const std::size_t idx = w.cand.index[k];
+    const std::size_t iz = idx / nxy;
+    const std::size_t rem = idx - iz * nxy;
+    const std::size_t iy = rem / nx;
+    const std::size_t ix = rem - iy * nx;
+    w.points[k] =
+        Eigen::Vector3d(static_cast<double>(ix) * sp.x(), static_cast<double>(iy) * sp.y(),
+                        static_cast<double>(iz) * sp.z());
+  }
+  r.times.candidates_us = elapsed_us(clock_, mark);
+
+  // 2. Shaft line through the candidates (the surface facing the transducer).
+  tracking::LineFit line;
+  if (opt_.shaft_method == ShaftMethod::kPaperSvd) {
+    line = tracking::fit_line(w.points);
+    r.shaft_inliers = line.count;
+  } else {
+    tracking::RansacOptions ro;
+    ro.inlier_distance_mm = opt_.ransac_inlier_mm;
+    ro.min_inliers = opt_.min_shaft_inliers;
+    ro.seed = opt_.seed;
+    const tracking::RansacLineFit rf = tracking::fit_line_ransac(w.points, ro);
+    line = rf.line;
+    r.shaft_inliers = rf.inlier_count;
+  }
+  if (!line.ok()) return finish(DetectStatus::kNoInstrument);
+  if (line.extent_max_mm - line.extent_min_mm < opt_.min_shaft_length_mm) {
+    r.axis = line;
+    return finish(DetectStatus::kShaftTooShort);
+  }
+  tracking::FrameOptions fo;
+  fo.tip_direction_hint = opt_.tip_direction_hint;
+  const Eigen::Vector3d depth = box.depth_direction();
+  // The line of bright voxels is the top surface; the axis lies one shaft radius below it.
+  SliceFrame sf = SliceFrame::on_axis(line.point_mm, line.direction, depth);
+  Eigen::Vector3d axis_point = line.point_mm - opt_.shaft_radius_mm * sf.y;
+  Eigen::Vector3d axis_dir = line.direction;
+  tracking::InstrumentFrame fa = tracking::frame_a_from_line(axis_point, axis_dir, box, fo);
+  if (!fa.ok()) {
+    r.frame = fa;
+    return finish(DetectStatus::kFrameFailed);
+  }
+
+  // 3. Slice, surface contour and (robust method) axis refinement.
+  const SurfaceProfile profile{opt_.sleeve_radius_mm - opt_.shaft_radius_mm, opt_.marker.length_mm,
+                               opt_.shaft_end_mm};
+  const VolumeSampler sampler(reinterpret_cast<const std::uint8_t*>(vol.data), g.dims, sp);
+  SurfaceFit fit;
+  const int passes = opt_.shaft_method == ShaftMethod::kRobust ? opt_.refine_iterations + 1 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    sf = SliceFrame::on_axis(fa.origin_mm(), fa.z_axis(), depth);
+    StripParams sp_strip;
+    sp_strip.step_mm = opt_.strip_step_mm;
+    sp_strip.u_min_mm = 0.0;
+    sp_strip.u_max_mm = fa.length_in_image_mm;
+    const double top = opt_.sleeve_radius_mm + 0.5;
+    sp_strip.v_min_mm =
+        pass == 0 ? opt_.shaft_radius_mm - opt_.strip_half_height_mm : opt_.shaft_radius_mm - 2.0;
+    sp_strip.v_max_mm = top + (pass == 0 ? opt_.strip_half_height_mm : 2.0);
+    sp_strip.min_peak = 0.5F * static_cast<float>(std::max(r.threshold, opt_.min_threshold));
+    sample_columns(sampler, sf, sp_strip, w.cols, w.scratch);
+    fit = fit_surface(w.cols, profile, 0.0, fa.length_in_image_mm - opt_.marker.length_mm,
+                      opt_.surface_clip_mm);
+    if (!fit.ok) break;
+    if (pass + 1 == passes) break;
+    // New axis in the slice frame: height a + b·u − shaft radius, lateral c + e·u.
+    const double lat_c = fit.lateral_ok ? fit.c_mm : 0.0;
+    const double lat_e = fit.lateral_ok ? fit.e : 0.0;
+    axis_point = sf.point(lat_c, fit.a_mm - opt_.shaft_radius_mm, 0.0);
+    axis_dir = (sf.z + lat_e * sf.x + fit.b * sf.y).normalized();
+    const tracking::InstrumentFrame next =
+        tracking::frame_a_from_line(axis_point, axis_dir, box, fo);
+    if (!next.ok()) break;
+    fa = next;
+  }
+  if (opt_.shaft_method == ShaftMethod::kPaperSvd || !fit.ok) {
+    r.axis = line;
+    r.axis.point_mm = axis_point;
+  } else {
+    r.axis = line;
+    r.axis.point_mm = fa.origin_mm();
+    r.axis.direction = fa.z_axis();
+  }
+  r.frame = fa;
+  r.surface_rms_mm = fit.rms_mm;
+  r.times.shaft_us = elapsed_us(clock_, mark);
+  if (!fit.ok || fit.marker_columns < 20 || fit.marker_step_mm < 0.5 * profile.step_mm) {
+    return finish(DetectStatus::kMarkerNotFound);
+  }
+
+  // 4. Ridges and eqs. 7–8. Columns are along z_A from the frame's origin, so u = l.
+  RidgeOptions ro;
+  ro.smooth_sigma_mm = opt_.contour_smooth_mm;
+  ro.min_height_mm = opt_.ridge_min_height;
+  ro.signal = opt_.ridge_signal;
+  ro.min_gap_mm = 0.6 * w.min_ridge_gap_mm;
+  const RidgeSearch rs = find_ridges(w.cols, fit, profile, ro, w.scratch);
+  r.ridges_found = rs.found;
+  r.times.marker_us = elapsed_us(clock_, mark);
+  const int n_ridges = opt_.marker.ridge_count;
+  if (rs.found < n_ridges) return finish(DetectStatus::kRidgeCount);
+  const auto weakest = rs.height_mm[static_cast<std::size_t>(n_ridges - 1)];
+  const double extra = rs.found > n_ridges ? rs.height_mm[static_cast<std::size_t>(n_ridges)] : 0.0;
+  r.ridge_contrast = weakest > 0.0 ? std::clamp(1.0 - extra / weakest, 0.0, 1.0) : 0.0;
+  if (extra > opt_.ridge_max_extra_ratio * weakest) return finish(DetectStatus::kRidgeCount);
+  r.ridge_l_mm.resize(n_ridges);
+  for (int i = 0; i < n_ridges; ++i) {
+    r.ridge_l_mm[i] = rs.u_mm[static_cast<std::size_t>(i)];
+  }
+  // Model order: ridge 0 is the farthest from the marker origin (largest l).
+  std::sort(r.ridge_l_mm.begin(), r.ridge_l_mm.end(), std::greater<>());
+  r.marker = tracking::solve_marker_pose(
+      opt_.marker,
+      std::span<const double>(r.ridge_l_mm.data(), static_cast<std::size_t>(r.ridge_l_mm.size())),
+      opt_.marker_pose);
+  r.pose = tracking::compose_instrument_pose(fa, r.marker, opt_.geometry);
+  r.pose.confidence *= r.ridge_contrast;
+  r.times.marker_us += elapsed_us(clock_, mark);
+  if (!r.marker.ok()) return finish(DetectStatus::kMarkerRejected);
+  return finish(DetectStatus::kOk);
+}
+
+}  // namespace sonoservo::detect
