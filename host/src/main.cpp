@@ -6,6 +6,7 @@
 #include "cli/demo.hpp"
 #include "cli/keygen.hpp"
 #include "cli/sim_volume.hpp"
+#include "cli/track_accuracy.hpp"
 #include "sim/ft_sim.hpp"
 
 namespace {
@@ -130,6 +131,36 @@ int run(int argc, char** argv) {
   vol->add_flag("--compress", vol_opt.compress, "zlib-compress the voxel data");
   vol->add_flag("--quiet", vol_opt.quiet, "print nothing but errors");
 
+  auto* track = app.add_subcommand("track", "the instrument tracking pipeline");
+  track->require_subcommand(1);
+  sonoservo::host::TrackAccuracyOptions acc_opt;
+  auto* acc = track->add_subcommand(
+      "accuracy",
+      "detect and filter the instrument pose in synthetic volumes (sim volume) at the paper's "
+      "tip locations and a grid, against the true pose: accuracy table and targets");
+  acc->add_option("--trials", acc_opt.trials, "volumes per noise level (split into segments)")
+      ->capture_default_str();
+  acc->add_option("--frames-per-segment", acc_opt.frames_per_segment,
+                  "volumes per instrument placement (the filter restarts at each)")
+      ->capture_default_str();
+  acc->add_option("--noise", acc_opt.noise,
+                  "comma list of noise levels (scale of speckle, scatterers, additive noise)")
+      ->capture_default_str();
+  acc->add_option("--method", acc_opt.method,
+                  "shaft detection: robust (RANSAC + intensity refinement) or paper (SVD)")
+      ->capture_default_str();
+  acc->add_option("--jobs", acc_opt.jobs, "worker threads")->capture_default_str();
+  acc->add_option("--csv", acc_opt.csv_path, "write one row per volume to this CSV file");
+  acc->add_option("--seed", acc_opt.seed, "random seed of the plan and the volumes")
+      ->capture_default_str();
+  acc->add_option("--theta-rate", acc_opt.theta_rate_deg_s,
+                  "marker rotation rate within a segment [deg/s]")
+      ->capture_default_str();
+  acc->add_option("--rate", acc_opt.frame_rate_hz, "volumes per second (filter timestamps)")
+      ->capture_default_str();
+  acc->add_flag("--require-targets", acc_opt.require_targets, "exit 3 when a target fails");
+  acc->add_flag("--quiet", acc_opt.quiet, "print only the target lines and errors");
+
   CLI11_PARSE(app, argc, argv);
   if (keygen->parsed()) return sonoservo::host::run_keygen(key_path, force);
   if (demo->parsed()) return sonoservo::host::run_demo(demo_opt);
@@ -139,6 +170,7 @@ int run(int argc, char** argv) {
     return sonoservo::host::run_ft_sim(ft_opt);
   }
   if (vol->parsed()) return sonoservo::host::run_sim_volume(vol_opt);
+  if (acc->parsed()) return sonoservo::host::run_track_accuracy(acc_opt);
   return 2;
 }
 }  // namespace

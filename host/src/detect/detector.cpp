@@ -39,6 +39,7 @@ struct Detector::Work {
   CandidateScratch cand_scratch;
   Candidates cand;
   std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> subset;  // RANSAC's sample
   std::vector<std::uint8_t> mask;
   std::vector<Column> cols;
   std::vector<float> scratch;
@@ -124,9 +125,25 @@ const Detection& Detector::detect(const volume::VolumeView& vol) {
     ro.inlier_distance_mm = opt_.ransac_inlier_mm;
     ro.min_inliers = opt_.min_shaft_inliers;
     ro.seed = opt_.seed;
-    const tracking::RansacLineFit rf = tracking::fit_line_ransac(w.points, ro);
+    // Hypotheses are drawn and scored on an evenly strided subset (the cost of RANSAC grows
+    // with points × hypotheses); the line is then refitted on every candidate near it.
+    const std::size_t stride = (w.points.size() + opt_.ransac_points - 1) / opt_.ransac_points;
+    w.subset.clear();
+    for (std::size_t k = 0; k < w.points.size(); k += std::max<std::size_t>(1, stride)) {
+      w.subset.push_back(w.points[k]);
+    }
+    ro.min_inliers = std::max<std::size_t>(
+        2, opt_.min_shaft_inliers * w.subset.size() / std::max<std::size_t>(1, w.points.size()));
+    const tracking::RansacLineFit rf = tracking::fit_line_ransac(w.subset, ro);
     line = rf.line;
-    r.shaft_inliers = rf.inlier_count;
+    if (line.ok()) {
+      line = tracking::fit_line_near(w.points, line.point_mm, line.direction,
+                                     opt_.ransac_inlier_mm);
+      if (line.ok() && line.count < opt_.min_shaft_inliers) {
+        line.status = tracking::LineFitStatus::kTooFewPoints;
+      }
+    }
+    r.shaft_inliers = line.count;
   }
   if (!line.ok()) return finish(DetectStatus::kNoInstrument);
   if (line.extent_max_mm - line.extent_min_mm < opt_.min_shaft_length_mm) {
@@ -164,8 +181,14 @@ const Detection& Detector::detect(const volume::VolumeView& vol) {
     sp_strip.v_max_mm = top + (pass == 0 ? opt_.strip_half_height_mm : 2.0);
     sp_strip.min_peak = 0.5F * static_cast<float>(std::max(r.threshold, opt_.min_threshold));
     sample_columns(sampler, sf, sp_strip, w.cols, w.scratch);
-    fit = fit_surface(w.cols, profile, 0.0, fa.length_in_image_mm - opt_.marker.length_mm,
-                      opt_.surface_clip_mm);
+    // The first pass searches the whole shaft for the marker; later ones only near it.
+    double s_lo = 0.0;
+    double s_hi = fa.length_in_image_mm - opt_.marker.length_mm;
+    if (pass > 0) {
+      s_lo = std::max(s_lo, fit.s_mm - 3.0);
+      s_hi = std::min(s_hi, fit.s_mm + 3.0);
+    }
+    fit = fit_surface(w.cols, profile, s_lo, s_hi, opt_.surface_clip_mm);
     if (!fit.ok) break;
     if (pass + 1 == passes) break;
     // New axis in the slice frame: height a + b·u − shaft radius, lateral c + e·u.

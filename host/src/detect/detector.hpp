@@ -60,8 +60,11 @@ struct DetectorOptions {
   // Candidates.
   std::size_t max_candidates = 2500;  ///< about this many of the brightest voxels
   std::uint8_t min_threshold = 60;    ///< grey level below which nothing is a candidate
+  /// Per beam, candidates deeper than this below the beam's first one are dropped (comet tail).
+  double first_echo_band_mm = 2.5;
   // Shaft line.
   double ransac_inlier_mm = 2.0;      ///< candidate-to-line distance of an inlier
+  std::size_t ransac_points = 300;    ///< RANSAC hypotheses are scored on this many
   double min_shaft_length_mm = 20.0;  ///< shorter inlier extent: no instrument
   std::size_t min_shaft_inliers = 40;
   std::uint64_t seed = 1;  ///< RANSAC sampling (deterministic)
@@ -88,7 +91,7 @@ struct DetectorOptions {
   /// the weakest accepted ridge (noise must not stand in for a merged ridge).
   double ridge_max_extra_ratio = 0.6;
   double surface_clip_mm = 1.0;  ///< surface samples farther off the model are outliers
-  int refine_iterations = 2;     ///< slice → surface → axis passes (robust method)
+  int refine_iterations = 1;     ///< slice → surface → axis passes (robust method)
 };
 
 enum class DetectStatus : std::uint8_t {
@@ -115,6 +118,7 @@ struct Detection {
   DetectStatus status = DetectStatus::kBadVolume;
   tracking::LineFit axis;  ///< the shaft axis (not the surface) in I [mm]
   std::size_t candidate_count = 0;
+  std::size_t first_echo_count = 0;  ///< candidates left by the first-echo rule
   std::size_t shaft_inliers = 0;     ///< candidates within ransac_inlier_mm of the axis line
   std::uint8_t threshold = 0;        ///< candidate grey level chosen for this volume
   double surface_rms_mm = 0.0;       ///< RMS of the surface samples about the fitted surface line
