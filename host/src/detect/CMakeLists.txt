@@ -6,6 +6,7 @@ add_library(sonoservo_detect STATIC
   strip.cpp
   surface_fit.cpp
   ridges.cpp
+  edge_solve.cpp
   detector.cpp
   pose_filter.cpp)
 # Users include "detect/detector.hpp".

@@ -106,4 +106,47 @@ void find_candidates(std::span<const std::uint8_t> voxels, std::size_t max_candi
   out.threshold = level2;
 }
 
+void drop_isolated(const std::array<std::size_t, 3>& dims, int min_neighbours,
+                   std::vector<std::uint64_t>& bitmap, Candidates& c) {
+  const std::size_t nx = dims[0];
+  const std::size_t ny = dims[1];
+  const std::size_t nz = dims[2];
+  const std::size_t nxy = nx * ny;
+  const std::size_t words = (nxy * nz + 63) / 64;
+  if (bitmap.size() < words) bitmap.assign(words, 0);
+  auto test = [&](std::size_t i) { return ((bitmap[i >> 6U] >> (i & 63U)) & 1U) != 0; };
+  for (const std::uint32_t i : c.index) bitmap[i >> 6U] |= std::uint64_t{1} << (i & 63U);
+  std::size_t w = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::size_t i = c.index[k];
+    const std::size_t z = i / nxy;
+    const std::size_t y = (i - z * nxy) / nx;
+    const std::size_t x = i - z * nxy - y * nx;
+    int n = 0;
+    for (int dz = -1; dz <= 1 && n < min_neighbours; ++dz) {
+      if ((dz < 0 && z == 0) || (dz > 0 && z + 1 >= nz)) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        if ((dy < 0 && y == 0) || (dy > 0 && y + 1 >= ny)) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx < 0 && x == 0) || (dx > 0 && x + 1 >= nx)) continue;
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + dx +
+                                                         dy * static_cast<std::ptrdiff_t>(nx) +
+                                                         dz * static_cast<std::ptrdiff_t>(nxy));
+          n += test(j) ? 1 : 0;
+        }
+      }
+    }
+    if (n >= min_neighbours) {
+      c.index[w] = c.index[k];
+      c.value[w] = c.value[k];
+      ++w;
+    }
+  }
+  // Clear the bits that were set (cheaper than clearing the whole bitmap).
+  for (std::size_t k = 0; k < c.size(); ++k) bitmap[c.index[k] >> 6U] = 0;
+  c.index.resize(w);
+  c.value.resize(w);
+}
+
 }  // namespace sonoservo::detect

@@ -39,6 +39,14 @@ struct CandidateScratch {
 void find_candidates(std::span<const std::uint8_t> voxels, std::size_t max_candidates,
                      std::uint8_t min_threshold, CandidateScratch& scratch, Candidates& out);
 
+/// Keeps only the candidates with at least `min_neighbours` other candidates among their 26
+/// neighbours (`dims`: the volume's). A shaft's surface is a connected band of bright voxels;
+/// a speckle peak above the level is a single voxel and a point scatterer a blob of a few, and
+/// at depth, where attenuation dims the shaft, they outnumber it. `bitmap` is scratch memory
+/// (one bit per voxel, left all zero on return).
+void drop_isolated(const std::array<std::size_t, 3>& dims, int min_neighbours,
+                   std::vector<std::uint64_t>& bitmap, Candidates& c);
+
 /// Sum of all voxels: the "only read the volume" baseline of bench_tracking.
 std::uint64_t sum_voxels(std::span<const std::uint8_t> voxels);
 

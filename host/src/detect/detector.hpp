@@ -31,6 +31,7 @@
 #include <string_view>
 #include <vector>
 
+#include "detect/edge_solve.hpp"
 #include "tracking/instrument_frame.hpp"
 #include "tracking/marker_model.hpp"
 #include "tracking/marker_pose.hpp"
@@ -62,6 +63,8 @@ struct DetectorOptions {
   std::uint8_t min_threshold = 60;    ///< grey level below which nothing is a candidate
   /// Per beam, candidates deeper than this below the beam's first one are dropped (comet tail).
   double first_echo_band_mm = 2.5;
+  /// Candidates with fewer candidate neighbours (of 26) are dropped (speckle, point scatterers).
+  int min_candidate_neighbours = 2;
   // Shaft line.
   double ransac_inlier_mm = 2.0;      ///< candidate-to-line distance of an inlier
   std::size_t ransac_points = 300;    ///< RANSAC hypotheses are scored on this many
@@ -81,17 +84,42 @@ struct DetectorOptions {
   tracking::MarkerPoseOptions marker_pose{.max_residual_mm = 0.6};
 
   // Slice / strip (paper §III.A: "super-sampled by a factor of 2 using linear interpolation").
-  double strip_step_mm = 0.45;        ///< sample spacing along the shaft and across
+  double strip_step_mm = 0.3;         ///< sample spacing along the shaft and across
   double strip_half_height_mm = 4.5;  ///< strip extent either side of the surface line
   double contour_smooth_mm = 0.45;    ///< Gaussian σ of the contour filter along the shaft
   RidgeSignal ridge_signal = RidgeSignal::kCombined;
+  double ridge_echo_weight = 1.0;  ///< kCombined: weight of the echo term
   /// A contour maximum lower than this is not a ridge (units of the signal: mm for kHeight).
   double ridge_min_height = 0.2;
   /// More maxima than ridges: refused unless the strongest extra one is below this fraction of
   /// the weakest accepted ridge (noise must not stand in for a merged ridge).
   double ridge_max_extra_ratio = 0.6;
   double surface_clip_mm = 1.0;  ///< surface samples farther off the model are outliers
-  int refine_iterations = 1;     ///< slice → surface → axis passes (robust method)
+  /// The marker window's start s measures t as well: t ≈ s + window_t_offset_mm. The offset is
+  /// what the blurred sleeve step and the ridges' specular bias leave (on the simulator: median
+  /// −0.65 mm, 90 % within ±0.45 mm; calibrate for a real instrument). A solution of eqs. 7–8
+  /// farther than max_window_offset_mm from it assigned the ridges wrongly and is refused.
+  double window_t_offset_mm = -0.65;
+  double max_window_offset_mm = 0.8;
+  /// With more contour maxima than ridges, eqs. 7–8 are tried on every choice among the
+  /// strongest `max_ridge_choices`; a second choice whose θ differs by more than
+  /// `max_choice_spread_rad` and whose residual is below choice_margin × the best's (+ the noise
+  /// floor) makes the volume ambiguous: refused.
+  int max_ridge_choices = 5;
+  double max_choice_spread_rad = 0.26;  // 15°
+  double choice_margin = 2.0;
+  /// When eqs. 7–8 cannot be used (two ridges, or a wrong third one), try two ridges plus the
+  /// window position with the third ridge at a sleeve end (edge_solve.hpp).
+  bool edge_fallback = true;
+  EdgeSolveOptions edge_solve;
+  // Shape checks (a smooth 5 mm cylinder with a 1 mm step at the marker), against false poses on
+  // other bright structures. Measured on the simulator: surface RMS 0.08–0.1 mm, sheet fraction
+  // ≤ 0.02, step 1.05 mm; on the PLUS spine phantom (bone): 0.42 mm, 0.24, 0.85 mm.
+  double max_surface_rms_mm = 0.3;   ///< rougher surface contour: not a shaft
+  double max_sheet_fraction = 0.15;  ///< more columns bright beside the top: not a shaft
+  double min_marker_step = 0.6;      ///< marker step / (sleeve − shaft radius), lower bound
+  double max_marker_step = 1.4;      ///< upper bound
+  int refine_iterations = 1;         ///< slice → surface → axis passes (robust method)
 };
 
 enum class DetectStatus : std::uint8_t {
@@ -100,6 +128,7 @@ enum class DetectStatus : std::uint8_t {
   kNoInstrument,    ///< no line of bright voxels
   kShaftTooShort,   ///< the line's extent is below min_shaft_length_mm
   kFrameFailed,     ///< frame A undefined (axis along the beam, outside the image, ...)
+  kNotAShaft,       ///< the bright line is no cylinder: rough surface or a sheet (bone, walls)
   kMarkerNotFound,  ///< no marker window on the shaft (outside the image or not visible)
   kRidgeCount,      ///< not as many ridges as the model (merged, missing)
   kMarkerRejected,  ///< eqs. 7–8 refused the ridges (ambiguous, inconsistent)
@@ -115,20 +144,28 @@ struct StageTimes {
 };
 
 struct Detection {
-  DetectStatus status = DetectStatus::kBadVolume;
-  tracking::LineFit axis;  ///< the shaft axis (not the surface) in I [mm]
+  // Members ordered by size (no padding holes).
+  tracking::InstrumentPose pose;     ///< T_i_m (eq. 4), tip, axis, confidence
+  tracking::InstrumentFrame frame;   ///< frame A
+  tracking::LineFit axis;            ///< the shaft axis (not the surface) in I [mm]
+  tracking::MarkerPose marker;       ///< θ, t, residual, ambiguity, confidence (eqs. 7–8)
+  tracking::RidgeVector ridge_l_mm;  ///< ridge positions along z_A [mm], model order
+  StageTimes times;
   std::size_t candidate_count = 0;
+  std::size_t connected_count = 0;   ///< candidates with enough candidate neighbours
   std::size_t first_echo_count = 0;  ///< candidates left by the first-echo rule
   std::size_t shaft_inliers = 0;     ///< candidates within ransac_inlier_mm of the axis line
-  std::uint8_t threshold = 0;        ///< candidate grey level chosen for this volume
   double surface_rms_mm = 0.0;       ///< RMS of the surface samples about the fitted surface line
-  tracking::InstrumentFrame frame;   ///< frame A
-  int ridges_found = 0;              ///< contour maxima above ridge_min_height
-  double ridge_contrast = 0.0;       ///< 1 − (strongest extra maximum / weakest ridge), [0, 1]
-  tracking::RidgeVector ridge_l_mm;  ///< ridge positions along z_A [mm], model order
-  tracking::MarkerPose marker;       ///< θ, t, residual, ambiguity, confidence (eqs. 7–8)
-  tracking::InstrumentPose pose;     ///< T_i_m (eq. 4), tip, axis, confidence
-  StageTimes times;
+  double marker_step_mm = 0.0;       ///< marker window height above the shaft line
+  /// Fraction of surface columns whose lateral profile is bright at both ends (a sheet, not a
+  /// cylinder: bone, a vessel wall, the probe's own reverberation).
+  double sheet_fraction = 0.0;
+  double ridge_contrast = 0.0;  ///< 1 − (strongest extra maximum / weakest ridge), [0, 1]
+  double window_t_mm = 0.0;     ///< marker-window start along z_A (an estimate of t)
+  int ridges_found = 0;         ///< contour maxima above ridge_min_height
+  bool edge_solved = false;     ///< θ, t from two ridges and the window (a ridge at a sleeve end)
+  DetectStatus status = DetectStatus::kBadVolume;
+  std::uint8_t threshold = 0;  ///< candidate grey level chosen for this volume
 
   bool shaft_ok() const { return frame.ok(); }
   bool ok() const { return status == DetectStatus::kOk; }

@@ -17,6 +17,16 @@ void PoseFilter::reset() {
   counters_ = keep;
 }
 
+bool PoseFilter::frames_agree(const tracking::InstrumentFrame& a,
+                              const tracking::InstrumentFrame& b) const {
+  if (!a.ok() || !b.ok()) return false;
+  const double c = std::clamp(a.z_axis().dot(b.z_axis()), -1.0, 1.0);
+  if (std::acos(c) > opt_.gate_axis_rad) return false;
+  const Eigen::Vector3d d = a.origin_mm() - b.origin_mm();
+  const Eigen::Vector3d z = b.z_axis();
+  return (d - d.dot(z) * z).norm() <= opt_.gate_axis_mm;
+}
+
 FilteredPose PoseFilter::update(const Detection& d, double time_s) {
   FilteredPose out;
   const bool usable = d.ok() && d.frame.ok();
@@ -33,6 +43,7 @@ FilteredPose PoseFilter::update(const Detection& d, double time_s) {
     consistent_ = 1;
     coasting_ = 0;
     refused_in_row_ = 0;
+    last_frame_ = d.frame;
     ++counters_.initialised;
     out.event = FilterEvent::kInitialised;
   };
@@ -51,7 +62,9 @@ FilteredPose PoseFilter::update(const Detection& d, double time_s) {
     if (usable) {
       const double r_theta = tracking::angle_difference_rad(d.marker.theta_rad, p_theta);
       const double r_t = d.marker.t_mm - p_t;
-      if (std::abs(r_theta) <= opt_.gate_theta_rad && std::abs(r_t) <= opt_.gate_t_mm) {
+      if (std::abs(r_theta) <= opt_.gate_theta_rad && std::abs(r_t) <= opt_.gate_t_mm &&
+          frames_agree(d.frame, last_frame_)) {
+        last_frame_ = d.frame;
         theta_ = tracking::wrap_two_pi(p_theta + opt_.alpha * r_theta);
         t_ = p_t + opt_.alpha * r_t;
         if (dt > 0.0) {
@@ -70,10 +83,12 @@ FilteredPose PoseFilter::update(const Detection& d, double time_s) {
         const bool agrees = refused_in_row_ > 0 &&
                             std::abs(tracking::angle_difference_rad(
                                 d.marker.theta_rad, refused_theta_)) <= opt_.gate_theta_rad &&
-                            std::abs(d.marker.t_mm - refused_t_) <= opt_.gate_t_mm;
+                            std::abs(d.marker.t_mm - refused_t_) <= opt_.gate_t_mm &&
+                            frames_agree(d.frame, refused_frame_);
         refused_in_row_ = agrees ? refused_in_row_ + 1 : 1;
         refused_theta_ = d.marker.theta_rad;
         refused_t_ = d.marker.t_mm;
+        refused_frame_ = d.frame;
         theta_ = p_theta;
         t_ = p_t;
         ++coasting_;
@@ -101,15 +116,17 @@ FilteredPose PoseFilter::update(const Detection& d, double time_s) {
   out.theta_rate_rad_s = theta_rate_;
   out.t_rate_mm_s = t_rate_;
   out.coasting = coasting_;
-  out.valid =
-      initialised_ && consistent_ >= opt_.lock_after && coasting_ <= opt_.max_coast && d.frame.ok();
+  out.valid = initialised_ && consistent_ >= opt_.lock_after && coasting_ <= opt_.max_coast;
   if (out.valid) {
+    // This volume's shaft when it agrees with the last accepted one, else that one.
+    const tracking::InstrumentFrame& frame =
+        frames_agree(d.frame, last_frame_) ? d.frame : last_frame_;
     tracking::MarkerPose m;
     m.status = tracking::MarkerPoseStatus::kOk;
     m.theta_rad = theta_;
     m.t_mm = t_;
     m.confidence = d.ok() ? d.pose.confidence : 0.0;
-    out.pose = tracking::compose_instrument_pose(d.frame, m, geometry_);
+    out.pose = tracking::compose_instrument_pose(frame, m, geometry_);
     out.pose.confidence = m.confidence;
   }
   return out;

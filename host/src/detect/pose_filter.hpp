@@ -16,7 +16,9 @@
 //     the filter loses lock.
 // The output is valid only while locked (`lock_after` consistent detections seen) and not
 // coasting longer than `max_coast`; the pose is recomposed (eq. 4) from the volume's frame A and
-// the filtered θ, t (the shaft line is measured well in every volume; the ridges are not).
+// the filtered θ, t (the shaft line is measured well in every volume; the ridges are not), as
+// long as that frame agrees with the last accepted one (shaft gate); otherwise from the last
+// accepted frame: a volume whose shaft was found wrongly never moves the reported pose.
 //
 // Pure logic, no allocation, time as an argument.
 #pragma once
@@ -28,10 +30,14 @@
 namespace sonoservo::detect {
 
 struct PoseFilterOptions {
-  double alpha = 0.5;                 ///< position gain (0, 1]
-  double beta = 0.1;                  ///< rate gain [0, 2)
-  double gate_theta_rad = 0.35;       ///< 20°: innovation gate on θ
-  double gate_t_mm = 3.0;             ///< innovation gate on t
+  double alpha = 0.5;            ///< position gain (0, 1]
+  double beta = 0.1;             ///< rate gain [0, 2)
+  double gate_theta_rad = 0.35;  ///< 20°: innovation gate on θ
+  double gate_t_mm = 3.0;        ///< innovation gate on t
+  /// Shaft gate: a volume's frame A is trusted only within this angle of the last accepted one
+  /// and with its origin within gate_axis_mm of that axis line.
+  double gate_axis_rad = 0.17;  // 10°
+  double gate_axis_mm = 5.0;
   int lock_after = 2;                 ///< consistent detections before the output is valid
   int max_coast = 5;                  ///< volumes without an accepted detection before unlock
   int reacquire_after = 3;            ///< agreeing gated-out detections that re-initialise
@@ -85,6 +91,9 @@ class PoseFilter {
   double last_time_s_ = 0.0;
   double theta_ = 0.0, theta_rate_ = 0.0, t_ = 0.0, t_rate_ = 0.0;
   double refused_theta_ = 0.0, refused_t_ = 0.0;
+  tracking::InstrumentFrame last_frame_;     // of the last accepted detection
+  tracking::InstrumentFrame refused_frame_;  // of the last refused one
+  bool frames_agree(const tracking::InstrumentFrame& a, const tracking::InstrumentFrame& b) const;
 };
 
 }  // namespace sonoservo::detect

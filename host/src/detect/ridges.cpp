@@ -61,7 +61,7 @@ RidgeSearch find_ridges(std::span<const Column> cols, const SurfaceFit& fit,
           last_value = echo;
           break;
         case RidgeSignal::kCombined:
-          last_value = height / 0.5F + echo;
+          last_value = height / 0.5F + static_cast<float>(opt.echo_weight) * echo;
           break;
       }
     }

@@ -28,6 +28,7 @@
 namespace sonoservo::detect {
 
 struct RidgeOptions {
+  double echo_weight = 1.0;  ///< kCombined: weight of the relative echo against height / 0.5 mm
   RidgeSignal signal = RidgeSignal::kHeight;
   double smooth_sigma_mm = 0.45;  ///< Gaussian filter of the contour along the shaft
   double min_height_mm = 0.12;    ///< a ridge stands at least this above the sleeve

@@ -138,6 +138,7 @@ void sample_columns(const VolumeSampler& vol, const SliceFrame& frame, const Str
       }
       if (lateral_inside) {
         const float edge = 0.5F * (scratch[0] + scratch[nl - 1]);
+        col.edge_ratio = col.peak > 0.0F ? edge / col.peak : 1.0F;
         const float floor = std::max(lo, edge);
         double sw = 0.0;
         double sx = 0.0;

@@ -67,6 +67,9 @@ struct Column {
   float height_mm = 0.0F;   ///< surface height above the axis (valid only when `surface`)
   float peak = 0.0F;        ///< grey level of the surface echo
   float lateral_mm = 0.0F;  ///< lateral centre along x (valid only when `lateral`)
+  /// Mean of the lateral profile's two ends / peak: low beside a cylinder's top, near 1 on a
+  /// sheet (valid only when `lateral`).
+  float edge_ratio = 1.0F;
   bool surface = false;
   bool lateral = false;
 };

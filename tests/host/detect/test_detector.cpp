@@ -56,10 +56,12 @@ Tally full_turn(double noise, int steps, std::uint64_t seed0, ShaftMethod method
         test::render(p, seed0 + static_cast<std::uint64_t>(k), noise, 2, vol);
     const Detection& d = det.detect(vol);
     if (std::getenv("VERBOSE") != nullptr) {
-      std::printf("  k %d %s ridges %d contrast %.2f res %.2f amb %.2f conf %.2f theta err %.1f\n",
-                  k, std::string(to_string(d.status)).c_str(), d.ridges_found, d.ridge_contrast,
-                  d.marker.residual_mm, d.marker.ambiguity, d.pose.confidence,
-                  test::theta_error_deg(d.marker.theta_rad, t));
+      std::printf(
+          "  k %d %s sheet %.2f rms %.2f step %.2f ridges %d contrast %.2f res %.2f amb %.2f conf "
+          "%.2f theta err %.1f\n",
+          k, std::string(to_string(d.status)).c_str(), d.sheet_fraction, d.surface_rms_mm,
+          d.marker_step_mm, d.ridges_found, d.ridge_contrast, d.marker.residual_mm,
+          d.marker.ambiguity, d.pose.confidence, test::theta_error_deg(d.marker.theta_rad, t));
     }
     tally.add(d, t);
   }
@@ -193,8 +195,13 @@ TEST(Detector, RealPlusVolumesRunCleanly) {
   volume::Volume v;
   ASSERT_TRUE(volume::read_volume(kPlusDir + "/SpinePhantomFreehandReconstructed.mha", v));
   const Detection& d = det.detect(v);
-  std::printf("spine phantom (no instrument): %s, %zu candidates at >= %d\n",
-              std::string(to_string(d.status)).c_str(), d.candidate_count, d.threshold);
+  std::printf(
+      "spine phantom (no instrument): %s, %zu candidates at >= %d, %zu first echoes, "
+      "%zu on the line, surface RMS %.2f mm, marker step %.2f mm, ridges %d, "
+      "residual %.2f mm, confidence %.2f, sheet %.2f\n",
+      std::string(to_string(d.status)).c_str(), d.candidate_count, d.threshold, d.first_echo_count,
+      d.shaft_inliers, d.surface_rms_mm, d.marker_step_mm, d.ridges_found, d.marker.residual_mm,
+      d.pose.confidence, d.sheet_fraction);
   EXPECT_FALSE(d.ok());  // a spine is not an instrument with a marker
   EXPECT_NE(d.status, DetectStatus::kBadVolume);
   volume::Sequence s;

@@ -14,11 +14,12 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-Detection detection(double theta_rad, double t_mm, bool ok = true) {
+Detection detection(double theta_rad, double t_mm, bool ok = true,
+                    const Eigen::Vector3d& axis = Eigen::Vector3d(1, 0, 0.5)) {
   Detection d;
   d.status = ok ? DetectStatus::kOk : DetectStatus::kRidgeCount;
   d.frame = tracking::frame_a_from_line(
-      Eigen::Vector3d(50, 50, 50), Eigen::Vector3d(1, 0, 0.5).normalized(),
+      Eigen::Vector3d(50, 50, 50), axis.normalized(),
       tracking::ImageBox::from_grid({100, 100, 100}, Eigen::Vector3d::Ones(), 2));
   d.marker.status = tracking::MarkerPoseStatus::kOk;
   d.marker.theta_rad = tracking::wrap_two_pi(theta_rad);
@@ -95,6 +96,25 @@ TEST(PoseFilter, CoastsThenLosesLock) {
   EXPECT_EQ(lost.event, FilterEvent::kLost);
   EXPECT_FALSE(lost.valid);
   EXPECT_FALSE(f.update(detection(2.0, 5.0), 0.32).valid);  // re-initialised, not locked yet
+}
+
+TEST(PoseFilter, AWrongShaftNeverMovesThePose) {
+  PoseFilter f;
+  for (int i = 0; i < 4; ++i) (void)f.update(detection(2.0, 5.0), i * 0.04);
+  const FilteredPose good = f.update(detection(2.0, 5.0), 0.16);
+  ASSERT_TRUE(good.valid);
+  // A failed volume whose shaft line is a different structure (60° off): the pose keeps the
+  // last accepted shaft while coasting.
+  const Eigen::Vector3d wrong(0.2, 1, 0.5);
+  FilteredPose p = f.update(detection(0, 0, false, wrong), 0.20);
+  EXPECT_EQ(p.event, FilterEvent::kCoasted);
+  ASSERT_TRUE(p.valid);
+  EXPECT_LT((p.pose.tip_mm - good.pose.tip_mm).norm(), 1e-6);
+  EXPECT_NEAR(p.pose.axis.dot(good.pose.axis), 1.0, 1e-9);
+  // An "ok" detection on that wrong shaft is refused by the shaft gate.
+  p = f.update(detection(2.0, 5.0, true, wrong), 0.24);
+  EXPECT_EQ(p.event, FilterEvent::kGated);
+  EXPECT_LT((p.pose.tip_mm - good.pose.tip_mm).norm(), 1e-6);
 }
 
 TEST(PoseFilter, WrapsAroundTheTurnAndSurvivesTimeGoingBack) {
