@@ -10,7 +10,8 @@ add_library(sonoservo_host STATIC
   src/cli/accuracy_stats.cpp
   src/cli/accuracy_plan.cpp
   src/cli/accuracy_report.cpp
-  src/cli/track_accuracy.cpp)
+  src/cli/track_accuracy.cpp
+  src/cli/track_file.cpp)
 target_include_directories(sonoservo_host PUBLIC src)
 # Threads: `track accuracy --jobs`.
 find_package(Threads REQUIRED)

@@ -111,6 +111,10 @@ add_test(NAME integration.track_accuracy_options
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_accuracy_test.sh
           $<TARGET_FILE:sonoservo>)
 set_tests_properties(integration.track_accuracy_options PROPERTIES TIMEOUT 60)
+# `track file` on a synthetic sequence against its truth; unreadable files and refused options.
+add_test(NAME integration.track_file
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_file_test.sh $<TARGET_FILE:sonoservo>)
+set_tests_properties(integration.track_file PROPERTIES TIMEOUT 60)
 
 if(benchmark_FOUND)
   add_executable(bench_protocol bench/bench_protocol.cpp)

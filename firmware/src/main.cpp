@@ -57,7 +57,13 @@ int run(int argc, char** argv) {
                  "joints, for any board with simulation parameters)")
       ->check(CLI::IsMember({"board", "sim"}))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  // Like CLI11_PARSE, but every bad command line exits 2 (the project's "bad option" code;
+  // CLI11's own codes are 100+), --help and --version 0.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   opt.period_ns = static_cast<std::int64_t>(period_us * 1000.0);
   return sonoservo::fw::run_controller(opt);
 }

@@ -7,6 +7,7 @@
 #include "cli/keygen.hpp"
 #include "cli/sim_volume.hpp"
 #include "cli/track_accuracy.hpp"
+#include "cli/track_file.hpp"
 #include "sim/ft_sim.hpp"
 
 namespace {
@@ -161,7 +162,33 @@ int run(int argc, char** argv) {
   acc->add_flag("--require-targets", acc_opt.require_targets, "exit 3 when a target fails");
   acc->add_flag("--quiet", acc_opt.quiet, "print only the target lines and errors");
 
-  CLI11_PARSE(app, argc, argv);
+  sonoservo::host::TrackFileOptions file_opt;
+  auto* tfl = track->add_subcommand(
+      "file",
+      "detect and filter the instrument pose in every volume of a file (.mha/.mhd/.nrrd volume "
+      "or .igs.mha/.seq.nrrd sequence): one CSV row per volume");
+  tfl->add_option("input", file_opt.input, "volume or sequence file")->required();
+  tfl->add_option("-o,--output", file_opt.output, "CSV file to write (default: stdout)");
+  tfl->add_option("--depth-axis", file_opt.depth_axis,
+                  "image axis pointing away from the scan head (0, 1, 2)")
+      ->capture_default_str();
+  tfl->add_option("--method", file_opt.method,
+                  "shaft detection: robust (RANSAC + intensity refinement) or paper (SVD)")
+      ->capture_default_str();
+  tfl->add_flag("--no-filter", file_opt.no_filter,
+                "report the raw detections only (no temporal filter)");
+  tfl->add_option("--tip-hint", file_opt.tip_hint,
+                  "rough direction towards the tip x,y,z in the image frame")
+      ->delimiter(',');
+  tfl->add_flag("--quiet", file_opt.quiet, "no summary line on stderr");
+
+  // Like CLI11_PARSE, but every bad command line exits 2 (the project's "bad option" code;
+  // CLI11's own codes are 100+), --help and --version 0.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   if (keygen->parsed()) return sonoservo::host::run_keygen(key_path, force);
   if (demo->parsed()) return sonoservo::host::run_demo(demo_opt);
   if (ft->parsed()) {
@@ -171,6 +198,7 @@ int run(int argc, char** argv) {
   }
   if (vol->parsed()) return sonoservo::host::run_sim_volume(vol_opt);
   if (acc->parsed()) return sonoservo::host::run_track_accuracy(acc_opt);
+  if (tfl->parsed()) return sonoservo::host::run_track_file(file_opt);
   return 2;
 }
 }  // namespace

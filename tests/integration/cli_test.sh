@@ -59,5 +59,19 @@ for cmd in "$sonoservo --help" "$sonoservo keygen --help" "$sonoservo demo --hel
 done
 expect_fail_with "unknown subcommand refused" "" "$sonoservo" frobnicate
 
+# Every bad command line exits 2 and names the option (CLI11's own codes are 100+).
+expect_exit_2() {  # name, text, command...
+  local name=$1 text=$2
+  shift 2
+  local out rc
+  out=$(timeout 10 "$@" 2>&1)
+  rc=$?
+  if [ "$rc" = 2 ] && grep -qF -- "$text" <<<"$out"; then ok "$name"; else bad "$name: rc $rc: $out"; fi
+}
+expect_exit_2 "a non-number exits 2" "--depth-axis" "$sonoservo" track file x.mha --depth-axis abc
+expect_exit_2 "an unknown option exits 2" "--frobnicate" "$sonoservo" sim volume -o x.mha --frobnicate
+expect_exit_2 "ctl: a non-number exits 2" "--period-us" "$ctl" --key "$dir/k" --period-us abc
+"$sonoservo" --help >/dev/null && ok "--help exits 0" || bad "--help"
+
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -53,18 +53,13 @@ enum class RidgeSignal : std::uint8_t {
 };
 
 struct DetectorOptions {
-  ShaftMethod shaft_method = ShaftMethod::kRobust;
-  int depth_axis = 1;  ///< image axis pointing away from the scan head (docs/tracking.md)
   /// Optional rough direction towards the tip (e.g. the previous volume's axis).
   std::optional<Eigen::Vector3d> tip_direction_hint;
 
   // Candidates.
   std::size_t max_candidates = 2500;  ///< about this many of the brightest voxels
-  std::uint8_t min_threshold = 60;    ///< grey level below which nothing is a candidate
   /// Per beam, candidates deeper than this below the beam's first one are dropped (comet tail).
   double first_echo_band_mm = 2.5;
-  /// Candidates with fewer candidate neighbours (of 26) are dropped (speckle, point scatterers).
-  int min_candidate_neighbours = 2;
   // Shaft line.
   double ransac_inlier_mm = 2.0;      ///< candidate-to-line distance of an inlier
   std::size_t ransac_points = 300;    ///< RANSAC hypotheses are scored on this many
@@ -87,8 +82,7 @@ struct DetectorOptions {
   double strip_step_mm = 0.3;         ///< sample spacing along the shaft and across
   double strip_half_height_mm = 4.5;  ///< strip extent either side of the surface line
   double contour_smooth_mm = 0.45;    ///< Gaussian σ of the contour filter along the shaft
-  RidgeSignal ridge_signal = RidgeSignal::kCombined;
-  double ridge_echo_weight = 1.0;  ///< kCombined: weight of the echo term
+  double ridge_echo_weight = 1.0;     ///< kCombined: weight of the echo term
   /// A contour maximum lower than this is not a ridge (units of the signal: mm for kHeight).
   double ridge_min_height = 0.2;
   /// More maxima than ridges: refused unless the strongest extra one is below this fraction of
@@ -105,21 +99,28 @@ struct DetectorOptions {
   /// strongest `max_ridge_choices`; a second choice whose θ differs by more than
   /// `max_choice_spread_rad` and whose residual is below choice_margin × the best's (+ the noise
   /// floor) makes the volume ambiguous: refused.
-  int max_ridge_choices = 5;
   double max_choice_spread_rad = 0.26;  // 15°
   double choice_margin = 2.0;
-  /// When eqs. 7–8 cannot be used (two ridges, or a wrong third one), try two ridges plus the
-  /// window position with the third ridge at a sleeve end (edge_solve.hpp).
-  bool edge_fallback = true;
-  EdgeSolveOptions edge_solve;
+  EdgeSolveOptions edge_solve;  ///< see edge_fallback
   // Shape checks (a smooth 5 mm cylinder with a 1 mm step at the marker), against false poses on
   // other bright structures. Measured on the simulator: surface RMS 0.08–0.1 mm, sheet fraction
-  // ≤ 0.02, step 1.05 mm; on the PLUS spine phantom (bone): 0.42 mm, 0.24, 0.85 mm.
+  // ≤ 0.02, step 1.05 mm; on the PLUS spine phantom (bone): 0.50 mm, 0.10, 1.02 mm.
   double max_surface_rms_mm = 0.3;   ///< rougher surface contour: not a shaft
   double max_sheet_fraction = 0.15;  ///< more columns bright beside the top: not a shaft
   double min_marker_step = 0.6;      ///< marker step / (sleeve − shaft radius), lower bound
   double max_marker_step = 1.4;      ///< upper bound
-  int refine_iterations = 1;         ///< slice → surface → axis passes (robust method)
+  // Small fields, kept together (no padding between the doubles above).
+  ShaftMethod shaft_method = ShaftMethod::kRobust;
+  RidgeSignal ridge_signal = RidgeSignal::kCombined;
+  std::uint8_t min_threshold = 60;  ///< grey level below which nothing is a candidate
+  /// When eqs. 7–8 cannot be used (two ridges, or a wrong third one), try two ridges plus the
+  /// window position with the third ridge at a sleeve end (edge_solve.hpp).
+  bool edge_fallback = true;
+  int depth_axis = 1;  ///< image axis pointing away from the scan head (docs/tracking.md)
+  /// Candidates with fewer candidate neighbours (of 26) are dropped (speckle, point scatterers).
+  int min_candidate_neighbours = 2;
+  int max_ridge_choices = 5;  ///< see max_choice_spread_rad
+  int refine_iterations = 1;  ///< slice → surface → axis passes (robust method)
 };
 
 enum class DetectStatus : std::uint8_t {

@@ -92,7 +92,9 @@ SurfaceFit fit_surface(std::span<const Column> cols, const SurfaceProfile& p, do
   double a = 0.0;
   double b = 0.0;
   double s_best = s_min_mm;
-  for (double s = s_min_mm; s <= s_max_mm + 1e-9; s += step) {
+  const auto n_s = static_cast<int>(std::floor((s_max_mm - s_min_mm) / step + 1e-9));
+  for (int is = 0; is <= n_s; ++is) {
+    const double s = s_min_mm + is * step;
     LineSums ls;
     for (const Column& c : cols) {
       if (!c.surface) continue;
@@ -117,8 +119,11 @@ SurfaceFit fit_surface(std::span<const Column> cols, const SurfaceProfile& p, do
   if (refine_heights(cols, p, s_best, clip_mm, a, b, rms) == 0) return fit;
   const double s0 = s_best;
   best_cost = std::numeric_limits<double>::infinity();
-  for (double s = std::max(s_min_mm, s0 - 3.0); s <= std::min(s_max_mm, s0 + 3.0) + 1e-9;
-       s += 0.25 * step) {
+  const double lo = std::max(s_min_mm, s0 - 3.0);
+  const double hi = std::min(s_max_mm, s0 + 3.0);
+  const auto n_fine = static_cast<int>(std::floor((hi - lo) / (0.25 * step) + 1e-9));
+  for (int is = 0; is <= n_fine; ++is) {
+    const double s = lo + is * 0.25 * step;
     const double cost = profile_cost(cols, p, s, a, b, clip_mm);
     if (cost < best_cost) {
       best_cost = cost;
