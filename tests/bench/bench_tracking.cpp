@@ -33,7 +33,7 @@ namespace {
 using namespace sonoservo;
 
 constexpr int kDepthAxis = 2;
-constexpr std::size_t kVolumes = 4;
+constexpr std::size_t kVolumes = 8;
 
 std::vector<volume::Volume> g_volumes;
 
@@ -43,7 +43,8 @@ std::uint64_t steady_ns() {
                                         .count());
 }
 
-// Four volumes at the first accuracy-grid locations (the paper's), θ spread by the plan.
+// Eight volumes at the first accuracy-grid locations (the paper's six, then the grid), θ spread
+// by the plan.
 bool make_volumes() {
   sim_us::ImagingParams params;
   params.depth_axis = kDepthAxis;
@@ -139,7 +140,7 @@ double median(std::vector<double> v) {
 void interleaved(int samples) {
   detect::Detector det(detector_options(detect::ShaftMethod::kRobust), &steady_ns);
   for (const volume::Volume& v : g_volumes) det.detect(v);  // warm-up: scratch sized
-  std::vector<double> sum_ms, det_ms, cand_ms, shaft_ms, marker_ms, total_ms;
+  std::vector<double> sum_ms, det_ms, ok_ms, cand_ms, shaft_ms, marker_ms, total_ms;
   std::uint64_t sink = 0;
   std::size_t ok = 0;
   for (int i = 0; i < samples; ++i) {
@@ -157,7 +158,10 @@ void interleaved(int samples) {
     shaft_ms.push_back(1e-3 * d.times.shaft_us);
     marker_ms.push_back(1e-3 * d.times.marker_us);
     total_ms.push_back(1e-3 * d.times.total_us);
-    if (d.ok()) ++ok;
+    if (d.ok()) {
+      ++ok;
+      ok_ms.push_back(det_ms.back());
+    }
   }
   const double ms = median(sum_ms), md = median(det_ms);
   const double ratio = ms > 0.0 ? md / ms : 0.0;
@@ -166,6 +170,10 @@ void interleaved(int samples) {
   std::printf("  sum of all voxels              median %8.3f ms\n", ms);
   std::printf("  Detector::detect               median %8.3f ms\n", md);
   std::printf("  ratio detect / sum             %8.2fx\n", ratio);
+  if (!ok_ms.empty()) {
+    std::printf("  detect, volumes with a pose    median %8.3f ms (%.2fx)\n", median(ok_ms),
+                ms > 0.0 ? median(ok_ms) / ms : 0.0);
+  }
   std::printf("  stages (StageTimes): candidates %.3f, shaft %.3f, marker %.3f, total %.3f ms\n",
               median(cand_ms), median(shaft_ms), median(marker_ms), median(total_ms));
   std::printf("target: median <= 4 ms, ratio <= 4x: measured %.3f ms, %.2fx (%s)\n", md, ratio,

@@ -74,7 +74,9 @@ void find_candidates(std::span<const std::uint8_t> voxels, std::size_t max_candi
   scratch.run_max[runs] = tail_max;
   ++hist[tail_max];
 
-  const std::uint8_t level = level_for_budget(hist, max_candidates, min_threshold);
+  // A zero voxel is never a candidate (drop_isolated marks dropped candidates with 0).
+  const std::uint8_t level =
+      level_for_budget(hist, max_candidates, std::max<std::uint8_t>(1, min_threshold));
   std::array<std::size_t, 256> kept{};
   for (std::size_t r = 0; r <= runs; ++r) {
     if (scratch.run_max[r] < level) continue;
@@ -137,14 +139,16 @@ void drop_isolated(const std::array<std::size_t, 3>& dims, int min_neighbours,
         }
       }
     }
-    if (n >= min_neighbours) {
-      c.index[w] = c.index[k];
-      c.value[w] = c.value[k];
-      ++w;
-    }
+    if (n < min_neighbours) c.value[k] = 0;  // dropped (kept values are ≥ 1: the level)
   }
-  // Clear the bits that were set (cheaper than clearing the whole bitmap).
-  for (std::size_t k = 0; k < c.size(); ++k) bitmap[c.index[k] >> 6U] = 0;
+  // Clear the bits that were set (cheaper than clearing the whole bitmap), then compact.
+  for (const std::uint32_t i : c.index) bitmap[i >> 6U] = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.value[k] == 0) continue;
+    c.index[w] = c.index[k];
+    c.value[w] = c.value[k];
+    ++w;
+  }
   c.index.resize(w);
   c.value.resize(w);
 }

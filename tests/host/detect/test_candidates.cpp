@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <random>
@@ -52,6 +53,29 @@ TEST(Candidates, FloorAndTail) {
   std::vector<std::uint8_t> dark(640, 10);
   find_candidates(dark, 100, 60, scratch, c);
   EXPECT_EQ(c.size(), 0U);
+}
+
+TEST(Candidates, DropIsolatedKeepsLinesAndLeavesNoState) {
+  const std::array<std::size_t, 3> dims{20, 20, 20};
+  std::vector<std::uint8_t> v(8000, 0);
+  auto at = [&](std::size_t x, std::size_t y, std::size_t z) -> std::uint8_t& {
+    return v[(z * 20 + y) * 20 + x];
+  };
+  for (std::size_t x = 2; x < 18; ++x) at(x, 10, 10) = 200;  // a line: 2 neighbours inside
+  at(5, 3, 3) = 220;                                          // isolated voxels
+  at(15, 16, 4) = 210;
+  at(0, 0, 0) = 230;  // a corner, isolated too
+  CandidateScratch scratch;
+  std::vector<std::uint64_t> bitmap;
+  for (int round = 0; round < 3; ++round) {  // the bitmap is left clean: same answer each time
+    Candidates c;
+    find_candidates(v, 100, 60, scratch, c);
+    ASSERT_EQ(c.size(), 19U);
+    drop_isolated(dims, 2, bitmap, c);
+    EXPECT_EQ(c.size(), 14U) << "round " << round;  // the line without its two ends
+    for (std::size_t k = 0; k < c.size(); ++k) EXPECT_EQ(c.value[k], 200);
+    for (const std::uint64_t word : bitmap) ASSERT_EQ(word, 0U);
+  }
 }
 
 TEST(Candidates, SumMatchesScalar) {

@@ -132,6 +132,25 @@ TEST(Detector, DepthAlongY) {
   EXPECT_GT(d.pose.confidence, 0.0);
 }
 
+TEST(Detector, SameVolumeSameAnswerWhateverCameBefore) {
+  // No state leaks from one volume into the next (scratch buffers, bitmaps).
+  volume::Volume a, b;
+  test::render({Eigen::Vector3d(48, 50, 85), 25.0, 180.0, 70.0}, 21, 1.0, 2, a);
+  test::render({Eigen::Vector3d(60, 40, 110), 35.0, 150.0, 250.0}, 22, 1.0, 2, b);
+  DetectorOptions opt;
+  opt.depth_axis = 2;
+  Detector det(opt);
+  const Detection first = det.detect(a);
+  (void)det.detect(b);
+  const Detection again = det.detect(a);
+  EXPECT_EQ(first.status, again.status);
+  EXPECT_EQ(first.candidate_count, again.candidate_count);
+  EXPECT_EQ(first.connected_count, again.connected_count);
+  EXPECT_EQ(first.marker.theta_rad, again.marker.theta_rad);
+  EXPECT_TRUE(first.pose.T_i_m.isApprox(again.pose.T_i_m, 0.0) ||
+              first.pose.T_i_m.matrix() == again.pose.T_i_m.matrix());
+}
+
 TEST(Detector, SpeckleOnlyIsNotAnInstrument) {
   const std::uint64_t seed = 77;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
