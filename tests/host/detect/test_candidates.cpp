@@ -62,7 +62,7 @@ TEST(Candidates, DropIsolatedKeepsLinesAndLeavesNoState) {
     return v[(z * 20 + y) * 20 + x];
   };
   for (std::size_t x = 2; x < 18; ++x) at(x, 10, 10) = 200;  // a line: 2 neighbours inside
-  at(5, 3, 3) = 220;                                          // isolated voxels
+  at(5, 3, 3) = 220;                                         // isolated voxels
   at(15, 16, 4) = 210;
   at(0, 0, 0) = 230;  // a corner, isolated too
   CandidateScratch scratch;
