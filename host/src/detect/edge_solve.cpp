@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "tracking/marker_pose.hpp"
 
@@ -45,7 +46,11 @@ EdgeSolve solve_with_window(const tracking::MarkerModel& m, std::span<const doub
   std::array<double, 4> l{};
   const std::size_t n = std::min<std::size_t>(4, ridge_mm.size());
   std::copy_n(ridge_mm.begin(), n, l.begin());
-  std::sort(l.begin(), l.begin() + static_cast<std::ptrdiff_t>(n), std::greater<>());
+  // Descending (model order). Insertion sort on at most four values: std::sort over a partial
+  // std::array trips GCC 12's -Warray-bounds under the sanitizers.
+  for (std::size_t i = 1; i < n; ++i) {
+    for (std::size_t j = i; j > 0 && l[j - 1] < l[j]; --j) std::swap(l[j - 1], l[j]);
+  }
 
   // Hypotheses: a pair (larger position first: model order) and the model ridges they are.
   std::array<Hypothesis, 18> hyps{};
