@@ -4,7 +4,8 @@ sonoservo_test(test_detect
   detect_test_util.cpp
   test_candidates.cpp
   test_detector.cpp
-  test_pose_filter.cpp)
+  test_pose_filter.cpp
+  test_stages.cpp)
 target_link_libraries(test_detect PRIVATE sonoservo_detect sonoservo_sim_us sonoservo_volume
                       sonoservo_tracking)
 target_compile_definitions(test_detect PRIVATE
