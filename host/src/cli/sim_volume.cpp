@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "cli/cli_common.hpp"
 #include "sim_us/us_generator.hpp"
 #include "volume/volume_io.hpp"
 
@@ -26,11 +27,6 @@ bool ends_with(std::string_view s, std::string_view suffix) {
     if (lower != suffix[i]) return false;
   }
   return true;
-}
-
-int fail(const std::string& option, const std::string& problem) {
-  std::fprintf(stderr, "error: %s: %s\n", option.c_str(), problem.c_str());
-  return 2;
 }
 
 bool all_finite(const std::vector<double>& v) {
@@ -109,37 +105,41 @@ bool is_sequence_path(const std::string& path) {
 
 int run_sim_volume(const SimVolumeOptions& opt) {
   // Options.
-  if (opt.output.empty()) return fail("--output", "required");
+  if (opt.output.empty()) return option_error("--output", "required");
   if (!(ends_with(opt.output, ".mha") || ends_with(opt.output, ".mhd") ||
         ends_with(opt.output, ".nrrd") || ends_with(opt.output, ".nhdr"))) {
-    return fail("--output", "'" + opt.output + "': extension must be .mha, .mhd, .nrrd or .nhdr");
+    return option_error("--output",
+                        "'" + opt.output + "': extension must be .mha, .mhd, .nrrd or .nhdr");
   }
   const bool sequence = opt.frames > 1 || is_sequence_path(opt.output);
-  if (opt.frames < 1 || opt.frames > 100000) return fail("--frames", "must be in [1, 100000]");
-  if (opt.dims.size() != 3) return fail("--dims", "expected 3 values (x,y,z)");
+  if (opt.frames < 1 || opt.frames > 100000)
+    return option_error("--frames", "must be in [1, 100000]");
+  if (opt.dims.size() != 3) return option_error("--dims", "expected 3 values (x,y,z)");
   if (!(opt.spacing_mm.size() == 1 || opt.spacing_mm.size() == 3) || !all_finite(opt.spacing_mm)) {
-    return fail("--spacing", "expected 1 or 3 finite values [mm]");
+    return option_error("--spacing", "expected 1 or 3 finite values [mm]");
   }
-  if (opt.depth_axis < 0 || opt.depth_axis > 2) return fail("--depth-axis", "must be 0, 1 or 2");
+  if (opt.depth_axis < 0 || opt.depth_axis > 2)
+    return option_error("--depth-axis", "must be 0, 1 or 2");
   if (!opt.tip_mm.empty() && (opt.tip_mm.size() != 3 || !all_finite(opt.tip_mm))) {
-    return fail("--tip", "expected 3 finite values [mm]");
+    return option_error("--tip", "expected 3 finite values [mm]");
   }
   if (opt.step_mm.size() != 3 || !all_finite(opt.step_mm)) {
-    return fail("--step", "expected 3 finite values [mm]");
+    return option_error("--step", "expected 3 finite values [mm]");
   }
   const std::pair<const char*, double> finite_opts[] = {
       {"--pitch-deg", opt.pitch_deg},       {"--yaw-deg", opt.yaw_deg},
       {"--theta-deg", opt.theta_deg},       {"--rotate-deg", opt.rotate_deg},
       {"--yaw-step-deg", opt.yaw_step_deg}, {"--pitch-step-deg", opt.pitch_step_deg}};
   for (const auto& [name, v] : finite_opts) {
-    if (!std::isfinite(v)) return fail(name, "must be finite");
+    if (!std::isfinite(v)) return option_error(name, "must be finite");
   }
-  if (!(opt.noise >= 0.0 && opt.noise <= 10.0)) return fail("--noise", "must be in [0, 10]");
+  if (!(opt.noise >= 0.0 && opt.noise <= 10.0))
+    return option_error("--noise", "must be in [0, 10]");
   if (!(opt.attenuation_db_per_cm >= 0.0 && opt.attenuation_db_per_cm <= 20.0)) {
-    return fail("--attenuation", "must be in [0, 20] dB/cm");
+    return option_error("--attenuation", "must be in [0, 20] dB/cm");
   }
   if (!(opt.frame_rate_hz > 0.0 && std::isfinite(opt.frame_rate_hz))) {
-    return fail("--rate", "must be positive");
+    return option_error("--rate", "must be positive");
   }
 
   sim_us::ImagingParams params;
@@ -155,7 +155,7 @@ int run_sim_volume(const SimVolumeOptions& opt) {
     const std::string option = p.starts_with("dims")      ? "--dims"
                                : p.starts_with("spacing") ? "--spacing"
                                                           : "--noise";
-    return fail(option, std::string(p));
+    return option_error(option, std::string(p));
   }
   const tracking::ImageBox box = params.box();
   sim_us::Scene scene;
@@ -179,7 +179,7 @@ int run_sim_volume(const SimVolumeOptions& opt) {
   const bool yaml = ends_with(opt.truth_path, ".yaml") || ends_with(opt.truth_path, ".yml");
   if (!opt.truth_path.empty()) {
     truth.open(opt.truth_path, std::ios::binary | std::ios::trunc);
-    if (!truth) return fail("--truth", "cannot create '" + opt.truth_path + "'");
+    if (!truth) return option_error("--truth", "cannot create '" + opt.truth_path + "'");
     write_truth_header(truth, yaml, scene.instrument.marker.ridge_count);
   }
 
@@ -197,18 +197,18 @@ int run_sim_volume(const SimVolumeOptions& opt) {
     const double theta = pose.theta_rad + k * opt.rotate_deg * kDeg;
     const sim_us::PoseResult pr = sim_us::pose_from_tip(tip, axis, theta, box, scene.instrument);
     if (pr.frame_status == tracking::FrameStatus::kAlongBeam) {
-      return fail("--pitch-deg", "frame " + std::to_string(f) +
-                                     ": axis along the beam, frame A (and θ) undefined");
+      return option_error("--pitch-deg", "frame " + std::to_string(f) +
+                                             ": axis along the beam, frame A (and θ) undefined");
     }
     if (pr.frame_status != tracking::FrameStatus::kOk) {
-      return fail("--tip", "frame " + std::to_string(f) + ": the instrument axis " +
-                               std::string(tracking::to_string(pr.frame_status)));
+      return option_error("--tip", "frame " + std::to_string(f) + ": the instrument axis " +
+                                       std::string(tracking::to_string(pr.frame_status)));
     }
     scene.T_i_m = pr.T_i_m;
     const auto t0 = std::chrono::steady_clock::now();
     const sim_us::GenerateResult r = sim_us::generate(scene, params, opt.seed + f, vol, ws);
     gen_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!r.ok()) return fail("sim volume", std::string(r.message));
+    if (!r.ok()) return option_error("sim volume", std::string(r.message));
     if (!opt.quiet && (!r.truth.tip_in_image || !r.truth.marker_in_image)) {
       std::fprintf(stderr, "warning: frame %zu: %s outside the image\n", f,
                    r.truth.tip_in_image ? "marker partly" : "tip");
@@ -231,7 +231,7 @@ int run_sim_volume(const SimVolumeOptions& opt) {
   }
   if (!opt.truth_path.empty()) {
     truth.flush();
-    if (!truth) return fail("--truth", "write to '" + opt.truth_path + "' failed");
+    if (!truth) return option_error("--truth", "write to '" + opt.truth_path + "' failed");
   }
 
   volume::WriteOptions wo;

@@ -11,6 +11,7 @@
 
 #include "cli/accuracy_plan.hpp"
 #include "cli/accuracy_report.hpp"
+#include "cli/cli_common.hpp"
 #include "detect/detector.hpp"
 #include "detect/pose_filter.hpp"
 #include "sim_us/us_generator.hpp"
@@ -22,17 +23,6 @@ namespace {
 constexpr int kDepthAxis = 2;  // the paper's image z is depth
 constexpr std::uint64_t kSeedStride = 1000003;
 constexpr std::size_t kTargetTrials = 1000;
-
-int fail(const std::string& option, const std::string& problem) {
-  std::fprintf(stderr, "error: %s: %s\n", option.c_str(), problem.c_str());
-  return 2;
-}
-
-std::uint64_t steady_ns() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                        std::chrono::steady_clock::now().time_since_epoch())
-                                        .count());
-}
 
 double ms_between(std::uint64_t a, std::uint64_t b) {
   return 1e-6 * static_cast<double>(b - a);
@@ -147,7 +137,8 @@ int run_track_accuracy(const TrackAccuracyOptions& opt) {
   // Options.
   std::vector<double> noise_levels;
   if (!parse_noise_levels(opt.noise, noise_levels)) {
-    return fail("--noise", "'" + opt.noise + "': expected a comma list of numbers in [0, 10]");
+    return option_error("--noise",
+                        "'" + opt.noise + "': expected a comma list of numbers in [0, 10]");
   }
   detect::DetectorOptions dopt;
   dopt.depth_axis = kDepthAxis;
@@ -156,18 +147,19 @@ int run_track_accuracy(const TrackAccuracyOptions& opt) {
   } else if (opt.method == "paper") {
     dopt.shaft_method = detect::ShaftMethod::kPaperSvd;
   } else {
-    return fail("--method", "'" + opt.method + "': must be robust or paper");
+    return option_error("--method", "'" + opt.method + "': must be robust or paper");
   }
-  if (opt.trials < 1 || opt.trials > 1000000) return fail("--trials", "must be in [1, 1000000]");
+  if (opt.trials < 1 || opt.trials > 1000000)
+    return option_error("--trials", "must be in [1, 1000000]");
   if (opt.frames_per_segment < 1 || opt.frames_per_segment > 100000) {
-    return fail("--frames-per-segment", "must be in [1, 100000]");
+    return option_error("--frames-per-segment", "must be in [1, 100000]");
   }
-  if (opt.jobs < 1 || opt.jobs > 256) return fail("--jobs", "must be in [1, 256]");
+  if (opt.jobs < 1 || opt.jobs > 256) return option_error("--jobs", "must be in [1, 256]");
   if (!(std::isfinite(opt.theta_rate_deg_s) && std::abs(opt.theta_rate_deg_s) <= 3600.0)) {
-    return fail("--theta-rate", "must be in [-3600, 3600] deg/s");
+    return option_error("--theta-rate", "must be in [-3600, 3600] deg/s");
   }
   if (!(opt.frame_rate_hz > 0.0 && opt.frame_rate_hz <= 1000.0)) {
-    return fail("--rate", "must be in (0, 1000] Hz");
+    return option_error("--rate", "must be in (0, 1000] Hz");
   }
 
   sim_us::ImagingParams base;
@@ -181,12 +173,12 @@ int run_track_accuracy(const TrackAccuracyOptions& opt) {
   popt.frame_rate_hz = opt.frame_rate_hz;
   popt.theta_rate_deg_s = opt.theta_rate_deg_s;
   const Plan plan = plan_segments(popt, base, scene.instrument);
-  if (!plan.ok()) return fail("plan", plan.problem);
+  if (!plan.ok()) return option_error("plan", plan.problem);
 
   std::FILE* csv = nullptr;
   if (!opt.csv_path.empty()) {
     csv = std::fopen(opt.csv_path.c_str(), "wb");
-    if (csv == nullptr) return fail("--csv", "cannot create '" + opt.csv_path + "'");
+    if (csv == nullptr) return option_error("--csv", "cannot create '" + opt.csv_path + "'");
     write_csv_header(csv);
   }
   const unsigned jobs =

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string_view>
 
+#include "cli/cli_common.hpp"
 #include "detect/detector.hpp"
 #include "detect/pose_filter.hpp"
 #include "volume/volume_io.hpp"
@@ -18,17 +19,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kFallbackRateHz = 25.0;  // frames without a Timestamp
-
-int fail(const std::string& option, const std::string& problem) {
-  std::fprintf(stderr, "error: %s: %s\n", option.c_str(), problem.c_str());
-  return 2;
-}
-
-std::uint64_t steady_ns() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                        std::chrono::steady_clock::now().time_since_epoch())
-                                        .count());
-}
 
 std::string_view event_name(detect::FilterEvent e) {
   switch (e) {
@@ -160,22 +150,23 @@ std::string format_row(std::size_t frame, double time_s, const detect::Detection
 
 int run_track_file(const TrackFileOptions& opt) {
   // Options.
-  if (opt.input.empty()) return fail("INPUT", "required");
+  if (opt.input.empty()) return option_error("INPUT", "required");
   detect::DetectorOptions dopt;
-  if (opt.depth_axis < 0 || opt.depth_axis > 2) return fail("--depth-axis", "must be 0, 1 or 2");
+  if (opt.depth_axis < 0 || opt.depth_axis > 2)
+    return option_error("--depth-axis", "must be 0, 1 or 2");
   dopt.depth_axis = opt.depth_axis;
   if (opt.method == "robust") {
     dopt.shaft_method = detect::ShaftMethod::kRobust;
   } else if (opt.method == "paper") {
     dopt.shaft_method = detect::ShaftMethod::kPaperSvd;
   } else {
-    return fail("--method", "'" + opt.method + "': must be robust or paper");
+    return option_error("--method", "'" + opt.method + "': must be robust or paper");
   }
   if (!opt.tip_hint.empty()) {
-    if (opt.tip_hint.size() != 3) return fail("--tip-hint", "expected 3 values x,y,z");
+    if (opt.tip_hint.size() != 3) return option_error("--tip-hint", "expected 3 values x,y,z");
     const Eigen::Vector3d h(opt.tip_hint[0], opt.tip_hint[1], opt.tip_hint[2]);
     if (!h.allFinite() || !(h.norm() > 1e-9)) {
-      return fail("--tip-hint", "expected a finite, non-zero direction");
+      return option_error("--tip-hint", "expected a finite, non-zero direction");
     }
     dopt.tip_direction_hint = h.normalized();
   }
@@ -190,7 +181,7 @@ int run_track_file(const TrackFileOptions& opt) {
   std::FILE* out = stdout;
   if (!opt.output.empty()) {
     out = std::fopen(opt.output.c_str(), "wb");
-    if (out == nullptr) return fail("--output", "cannot create '" + opt.output + "'");
+    if (out == nullptr) return option_error("--output", "cannot create '" + opt.output + "'");
   }
 
   detect::Detector det(dopt, &steady_ns);
