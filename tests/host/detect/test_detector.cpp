@@ -1,6 +1,7 @@
 // The detection pipeline on synthetic volumes (sim_us), fixed seeds, and on real PLUS volumes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -168,6 +169,29 @@ TEST(Detector, SpeckleOnlyIsNotAnInstrument) {
   const Detection& d = det.detect(vol);
   EXPECT_FALSE(d.ok());
   EXPECT_NE(d.status, DetectStatus::kBadVolume);
+}
+
+TEST(Detector, SaturatedTinyAndAnisotropicVolumesAreRefusedCleanly) {
+  Detector det;
+  volume::Volume vol;
+  volume::VolumeGeometry g;
+  g.dims = {64, 64, 64};
+  g.spacing_mm = Eigen::Vector3d(0.3, 1.7, 0.9);
+  vol.reset(g, volume::ElementType::kU8);
+  std::fill_n(reinterpret_cast<std::uint8_t*>(vol.voxels.data()), g.voxel_count(), 255);
+  Detection d = det.detect(vol);  // all saturated: a sheet, never a pose
+  EXPECT_FALSE(d.ok()) << to_string(d.status);
+  EXPECT_NE(d.status, DetectStatus::kBadVolume);
+  g.dims = {2, 2, 2};
+  vol.reset(g, volume::ElementType::kU8);
+  std::fill_n(reinterpret_cast<std::uint8_t*>(vol.voxels.data()), g.voxel_count(), 200);
+  d = det.detect(vol);
+  EXPECT_FALSE(d.ok());
+  g.dims = {300, 3, 3};  // a thin rod of a volume
+  vol.reset(g, volume::ElementType::kU8);
+  std::fill_n(reinterpret_cast<std::uint8_t*>(vol.voxels.data()), g.voxel_count(), 0);
+  d = det.detect(vol);
+  EXPECT_FALSE(d.ok());
 }
 
 TEST(Detector, RefusesUnusableVolumes) {
