@@ -96,7 +96,11 @@ const Detection& Detector::detect(const volume::VolumeView& vol) {
     if (clock_ != nullptr) r.times.total_us = static_cast<double>(clock_() - start) * 1e-3;
     return r;
   };
-  if (!usable(vol)) return finish(DetectStatus::kBadVolume);
+  // A depth axis outside 0..2 would index past the voxel coordinates: refused like a volume
+  // that cannot be used.
+  if (!usable(vol) || opt_.depth_axis < 0 || opt_.depth_axis > 2) {
+    return finish(DetectStatus::kBadVolume);
+  }
   Work& w = *work_;
   const auto& g = vol.geometry;
   const Eigen::Vector3d sp = g.spacing_mm;

@@ -125,7 +125,7 @@ struct DetectorOptions {
 
 enum class DetectStatus : std::uint8_t {
   kOk,
-  kBadVolume,       ///< not u8 3-D, empty, or non-positive spacing
+  kBadVolume,       ///< not u8 3-D, empty, non-positive spacing (or depth_axis not 0..2)
   kNoInstrument,    ///< no line of bright voxels
   kShaftTooShort,   ///< the line's extent is below min_shaft_length_mm
   kFrameFailed,     ///< frame A undefined (axis along the beam, outside the image, ...)

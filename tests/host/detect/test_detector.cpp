@@ -209,6 +209,16 @@ TEST(Detector, RefusesUnusableVolumes) {
   EXPECT_EQ(det.detect(vol).status, DetectStatus::kBadVolume);
   volume::VolumeView empty;
   EXPECT_EQ(det.detect(empty).status, DetectStatus::kBadVolume);
+  // A depth axis that is not an image axis.
+  g.spacing_mm = Eigen::Vector3d::Constant(0.9);
+  vol.reset(g, volume::ElementType::kU8);
+  std::fill_n(reinterpret_cast<std::uint8_t*>(vol.voxels.data()), g.voxel_count(), 200);
+  for (const int axis : {-1, 3, 7}) {
+    DetectorOptions bad;
+    bad.depth_axis = axis;
+    Detector d(bad);
+    EXPECT_EQ(d.detect(vol).status, DetectStatus::kBadVolume) << axis;
+  }
   EXPECT_FALSE(to_string(DetectStatus::kRidgeCount).empty());
 }
 
