@@ -9,20 +9,9 @@ set -u
 sonoservo=$1
 dir=$(mktemp -d /tmp/sonoservo-trkfile-XXXXXX)
 trap 'rm -rf "$dir"' EXIT
+# shellcheck source=test_lib.sh
+. "$(dirname "$0")/test_lib.sh"
 cd "$dir" || exit 1
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok: $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL: $1"; }
-expect_exit_with() {  # name, exit code, text expected in the output, command...
-  local name=$1 code=$2 text=$3
-  shift 3
-  local out rc
-  out=$(timeout 30 "$@" 2>&1)
-  rc=$?
-  if [ "$rc" != "$code" ]; then bad "$name (exit $rc, expected $code): $out"; return; fi
-  if grep -qF -- "$text" <<<"$out"; then ok "$name"; else bad "$name: got: $out"; fi
-}
 # Prints the values of the named CSV column, one per line (the header is skipped).
 csv_column() {  # file, column name
   awk -F, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == name) c = i; next }

@@ -12,6 +12,7 @@
 #include "cli/accuracy_plan.hpp"
 #include "cli/accuracy_report.hpp"
 #include "cli/cli_common.hpp"
+#include "cli/track_options.hpp"
 #include "detect/detector.hpp"
 #include "detect/pose_filter.hpp"
 #include "sim_us/us_generator.hpp"
@@ -142,11 +143,7 @@ int run_track_accuracy(const TrackAccuracyOptions& opt) {
   }
   detect::DetectorOptions dopt;
   dopt.depth_axis = kDepthAxis;
-  if (opt.method == "robust") {
-    dopt.shaft_method = detect::ShaftMethod::kRobust;
-  } else if (opt.method == "paper") {
-    dopt.shaft_method = detect::ShaftMethod::kPaperSvd;
-  } else {
+  if (!parse_shaft_method(opt.method, dopt.shaft_method)) {
     return option_error("--method", "'" + opt.method + "': must be robust or paper");
   }
   if (opt.trials < 1 || opt.trials > 1000000)

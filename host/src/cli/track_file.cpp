@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "cli/cli_common.hpp"
+#include "cli/track_options.hpp"
 #include "detect/detector.hpp"
 #include "detect/pose_filter.hpp"
 #include "volume/volume_io.hpp"
@@ -155,11 +156,7 @@ int run_track_file(const TrackFileOptions& opt) {
   if (opt.depth_axis < 0 || opt.depth_axis > 2)
     return option_error("--depth-axis", "must be 0, 1 or 2");
   dopt.depth_axis = opt.depth_axis;
-  if (opt.method == "robust") {
-    dopt.shaft_method = detect::ShaftMethod::kRobust;
-  } else if (opt.method == "paper") {
-    dopt.shaft_method = detect::ShaftMethod::kPaperSvd;
-  } else {
+  if (!parse_shaft_method(opt.method, dopt.shaft_method)) {
     return option_error("--method", "'" + opt.method + "': must be robust or paper");
   }
   if (!opt.tip_hint.empty()) {
