@@ -52,6 +52,12 @@ target_link_libraries(sonoservo_flags INTERFACE sonoservo_test_flags)
 add_subdirectory(protocol)
 
 if(SONOSERVO_FUZZ)
+  # The joint-bus parsers' fuzz targets need the pure bus libraries (and what they link).
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  find_package(yaml-cpp REQUIRED)
+  foreach(module motion kinematics board can canopen)
+    add_subdirectory(firmware/src/${module})
+  endforeach()
   add_subdirectory(tests/fuzz)
   return()
 endif()

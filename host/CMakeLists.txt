@@ -4,6 +4,7 @@ add_library(sonoservo_host STATIC
   src/link/host_link.cpp
   src/cli/keygen.cpp
   src/cli/demo.cpp
+  src/cli/session_client.cpp
   src/cli/spawn.cpp
   src/sim/ft_sim.cpp
   src/cli/sim_volume.cpp
@@ -11,7 +12,8 @@ add_library(sonoservo_host STATIC
   src/cli/accuracy_plan.cpp
   src/cli/accuracy_report.cpp
   src/cli/track_accuracy.cpp
-  src/cli/track_file.cpp)
+  src/cli/track_file.cpp
+  src/cli/sim_drives.cpp)
 target_include_directories(sonoservo_host PUBLIC src)
 # Threads: `track accuracy --jobs`.
 find_package(Threads REQUIRED)
@@ -24,9 +26,19 @@ add_executable(sonoservo src/main.cpp)
 target_link_libraries(sonoservo PRIVATE sonoservo_host CLI11::CLI11 sonoservo_flags)
 
 # Host modules with their own CMakeLists (volume I/O, ...).
-foreach(module volume tracking sim_us detect)
+foreach(module volume tracking sim_us detect sim_drives sim_modbus)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(src/${module})
   endif()
 endforeach()
+
+# `sim drives`: the CANopen simulator (src/sim_drives/) and, where it builds, the Modbus one.
+target_link_libraries(sonoservo_host PRIVATE sonoservo_sim_drives_io)
+set_property(SOURCE src/cli/sim_drives.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             SONOSERVO_DEFAULT_BOARD="${PROJECT_SOURCE_DIR}/boards/sim3.yaml")
+if(TARGET sonoservo_sim_modbus)
+  target_link_libraries(sonoservo_host PRIVATE sonoservo_sim_modbus)
+  set_property(SOURCE src/cli/sim_drives.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+               SONOSERVO_HAVE_SIM_MODBUS=1)
+endif()

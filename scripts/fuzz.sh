@@ -8,7 +8,7 @@ bash scripts/build.sh fuzz
 work=$(mktemp -d /tmp/sonoservo-fuzz-XXXXXX)
 trap 'rm -rf "$work"' EXIT
 status=0
-for t in fuzz_datagram fuzz_stream fuzz_semantic; do
+for t in fuzz_datagram fuzz_stream fuzz_semantic fuzz_slcan fuzz_canopen; do
   mkdir -p "$work/$t"
   cp tests/fuzz/corpus/"$t"/* "$work/$t"/
   echo "fuzz: $t for ${seconds}s"

@@ -7,6 +7,7 @@ packages=(
   clang clang-tidy clang-format libclang-rt-14-dev
   libsodium-dev libeigen3-dev libyaml-cpp-dev libcli11-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libmodbus-dev libusb-1.0-0-dev can-utils
   iproute2 procps rt-tests
 )
 missing=()

@@ -69,12 +69,13 @@ sonoservo_test(test_safety firmware/test_supervisor.cpp)
 target_link_libraries(test_safety PRIVATE sonoservo_safety)
 
 sonoservo_test(test_control firmware/test_joint_controller.cpp
+  firmware/test_joint_controller_homing.cpp
   firmware/test_joint_controller_path.cpp)
 target_link_libraries(test_control PRIVATE sonoservo_control sonoservo_board)
 target_compile_definitions(test_control PRIVATE SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
 
 # Controller modules, each with its own test executable.
-foreach(module motion kinematics board telemetry inputs)
+foreach(module motion kinematics board telemetry inputs can canopen modbus)
   # SONOSERVO_SKIP_MODULES: a developer's list of modules to leave out of a build.
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
@@ -83,7 +84,7 @@ foreach(module motion kinematics board telemetry inputs)
 endforeach()
 
 # Host modules, each with its own test executable.
-foreach(module volume tracking sim_us detect)
+foreach(module volume tracking sim_us detect sim_drives sim_modbus)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/host/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(host/${module})
@@ -116,6 +117,23 @@ add_test(NAME integration.track_file
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_file_test.sh $<TARGET_FILE:sonoservo>)
 set_tests_properties(integration.track_file PROPERTIES TIMEOUT 60)
 
+# The joint buses across processes: the demo over CANopen (SLCAN pty) and Modbus TCP, then every
+# injected fault of `sonoservo sim drives` against the controller's documented reaction.
+add_test(NAME integration.bus_demo
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bus_demo_test.sh
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl> ${PROJECT_SOURCE_DIR}/boards)
+# Run alone: the simulated drives are an ordinary process, and starved by the rest of a parallel
+# suite its late TPDOs would be the controller's following errors (what a real drive never does).
+set_tests_properties(integration.bus_demo PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
+add_executable(test_bus_faults integration/test_bus_faults.cpp)
+target_link_libraries(test_bus_faults PRIVATE sonoservo_testsupport GTest::gtest_main
+                      sonoservo_test_flags sonoservo_host)
+gtest_discover_tests(test_bus_faults DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+target_compile_definitions(test_bus_faults PRIVATE
+  SONOSERVO_HOST_BIN="$<TARGET_FILE:sonoservo>" SONOSERVO_CTL_BIN="$<TARGET_FILE:sonoservo-ctl>"
+  SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
+add_dependencies(test_bus_faults sonoservo sonoservo-ctl)
+
 if(benchmark_FOUND)
   add_executable(bench_protocol bench/bench_protocol.cpp)
   target_link_libraries(bench_protocol PRIVATE sonoservo_protocol_io benchmark::benchmark
@@ -146,6 +164,15 @@ if(benchmark_FOUND)
     target_link_libraries(bench_tracking PRIVATE sonoservo_alloc_counter)
     target_compile_definitions(bench_tracking PRIVATE SONOSERVO_ALLOC_COUNTER=1)
   endif()
+  # CAN bus load and the SLCAN round trip against the simulated drives' process.
+  add_executable(bench_can bench/bench_can.cpp)
+  target_link_libraries(bench_can PRIVATE sonoservo_canopen sonoservo_can_io sonoservo_host
+                        sonoservo_test_flags)
+  target_compile_definitions(bench_can PRIVATE SONOSERVO_HOST_BIN="$<TARGET_FILE:sonoservo>"
+                             SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
+  add_dependencies(bench_can sonoservo)
+  add_test(NAME bench.can_smoke COMMAND bench_can --smoke)
+  set_tests_properties(bench.can_smoke PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
   add_test(NAME bench.tracking_smoke COMMAND bench_tracking --smoke)
   set_tests_properties(bench.tracking_smoke PROPERTIES TIMEOUT 120)
 endif()

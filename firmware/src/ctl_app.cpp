@@ -62,15 +62,42 @@ int run_controller(const CtlOptions& opt) {
       return 2;
     }
     board.bus = BusType::kSim;
+  } else if (opt.bus == "canopen") {
+    board.bus = BusType::kCanopen;
+  } else if (opt.bus == "modbus") {
+    board.bus = BusType::kModbus;
+  }
+  if (!opt.can_spec.empty() && board.bus != BusType::kCanopen) {
+    std::fprintf(stderr,
+                 "sonoservo-ctl: --can needs the CANopen bus (board bus or --bus canopen)\n");
+    return 2;
+  }
+  if (!opt.modbus.empty() && board.bus != BusType::kModbus) {
+    std::fprintf(stderr,
+                 "sonoservo-ctl: --modbus needs the Modbus bus (board bus or --bus modbus)\n");
+    return 2;
   }
   if (opt.overrun_limit > 0)
     board.overrun.max_consecutive = static_cast<std::uint32_t>(opt.overrun_limit);
   CtlLoopConfig lcfg;
   lcfg.state_hz = opt.state_hz;
+  lcfg.bus.can_spec = opt.can_spec;
+  lcfg.bus.can_log = opt.can_log;
+  lcfg.bus.modbus = opt.modbus;
   CtlLoop loop(key, board, lcfg);
   if (!loop.ok()) {
     std::fprintf(stderr, "sonoservo-ctl: %s\n", loop.error().c_str());
     return 2;
+  }
+  if (!loop.bus_warnings().empty()) {
+    std::size_t at = 0;
+    const std::string& w = loop.bus_warnings();
+    while (at < w.size()) {
+      std::size_t end = w.find('\n', at);
+      if (end == std::string::npos) end = w.size();
+      std::fprintf(stderr, "sonoservo-ctl: warning: %s\n", w.substr(at, end - at).c_str());
+      at = end + 1;
+    }
   }
   if (!loop.open(listen, error)) {
     std::fprintf(stderr, "sonoservo-ctl: %s\n", error.c_str());
@@ -103,7 +130,10 @@ int run_controller(const CtlOptions& opt) {
   }
   tcfg.avoid_cpu = opt.cpu;
   telemetry::TelemetryWriter tel(tcfg);
-  const bool telemetry_on = !opt.telemetry_path.empty() || !opt.log_path.empty();
+  // A real bus's fault sentences ("joint 1 'y' (node 2): no heartbeat for 21 ms") reach stderr
+  // through the writer thread, so it runs with a real bus even without files.
+  const bool telemetry_on =
+      !opt.telemetry_path.empty() || !opt.log_path.empty() || board.bus != BusType::kSim;
   if (telemetry_on) {
     if (!tel.open(error) || !tel.start(error)) {
       std::fprintf(stderr, "sonoservo-ctl: %s\n", error.c_str());
@@ -126,9 +156,10 @@ int run_controller(const CtlOptions& opt) {
   }
   if (!opt.quiet) {
     std::fprintf(stderr,
-                 "sonoservo-ctl: board %s (%zu joints, simulated bus), listening on UDP port %u, "
+                 "sonoservo-ctl: board %s (%zu joints, %s), listening on UDP port %u, "
                  "period %lld us, key %s, %s\n",
-                 std::string(board.name.view()).c_str(), board.n_joints, link.local_port(),
+                 std::string(board.name.view()).c_str(), board.n_joints,
+                 loop.bus_description().c_str(), link.local_port(),
                  static_cast<long long>(board.period_ns / 1000),
                  protocol_io::key_fingerprint(key).c_str(),
                  rt.scheduler_set ? "SCHED_FIFO" : "not real-time");
@@ -173,6 +204,8 @@ int run_controller(const CtlOptions& opt) {
                  static_cast<unsigned long long>(malformed),
                  static_cast<unsigned long long>(link.listen_queue_drops()),
                  static_cast<unsigned long long>(link.session_queue_drops()));
+    const std::string bus = loop.bus_summary();
+    if (!bus.empty()) std::fprintf(stderr, "sonoservo-ctl: %s\n", bus.c_str());
   }
   return 0;
 }

@@ -24,7 +24,10 @@ struct CtlOptions {
   double telemetry_hz = 100.0;  ///< cycle samples per second in the CSV [Hz]
   std::string log_path;         ///< event log file (written by a non-RT thread); empty: none
   std::vector<std::string> inputs;  ///< force / e-stop source specs (docs/inputs.md)
-  std::string bus = "board";        ///< joint bus: "board" (the board's) or "sim"
+  std::string bus = "board";        ///< joint bus: "board" (the board's), sim, canopen, modbus
+  std::string can_spec;             ///< --can: CAN adapter, overrides the board's canopen section
+  std::string can_log;              ///< --can-log: candump -l log of every CAN frame
+  std::string modbus;               ///< --modbus: HOST:PORT or tty, overrides the board's
 };
 
 /// Runs the controller until signalled or `duration_s` passes. Returns a process exit code.

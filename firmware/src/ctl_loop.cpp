@@ -2,6 +2,8 @@
 
 #include "rt/loop_clock.hpp"
 
+#include <algorithm>
+
 namespace sonoservo::fw {
 
 using protocol::CommandCode;
@@ -33,15 +35,8 @@ CtlLoop::CtlLoop(const protocol::Key& key, const Board& board, const CtlLoopConf
              std::to_string(static_cast<int>(kerr)) + ")";
     return;
   }
-  if (board_.bus != BusType::kSim || !board_.has_sim) {
-    error_ = "board '" + std::string(board_.name.view()) +
-             "': only the simulated joint bus exists in this build (bus: sim, or --bus sim, "
-             "with sim parameters on every joint)";
-    return;
-  }
-  sim_bus_ = std::make_unique<SimBus>(board_, board_.home);
-  if (!sim_bus_->init(error_)) return;
-  controller_ = std::make_unique<JointController>(board_, *kin, *sim_bus_);
+  if (!bus_stack_.build(board_, board_.home, cfg.bus, error_)) return;
+  controller_ = std::make_unique<JointController>(board_, *kin, bus_stack_.bus());
 }
 
 bool CtlLoop::open(const protocol_io::Address& listen, std::string& error) {
@@ -111,11 +106,30 @@ void CtlLoop::report_faults(std::int64_t now_ns) {
     if (e.raised) {
       log(telemetry::event::fault_raised(now_ns, e.code, e.reaction, e.value,
                                          e.joint == 0xFF ? -1 : e.joint, faults));
+      if (is_bus_fault(e.code)) note_bus_fault(now_ns);
     } else {
       log(telemetry::event::fault_cleared(now_ns, e.code, faults));
     }
   }
   reported_faults_ = faults;
+}
+
+bool CtlLoop::is_bus_fault(protocol::FaultCode c) {
+  using protocol::FaultCode;
+  return c == FaultCode::kDriveHeartbeat || c == FaultCode::kDriveEmergency ||
+         c == FaultCode::kDriveFault || c == FaultCode::kBusError;
+}
+
+void CtlLoop::note_bus_fault(std::int64_t now_ns) {
+  if (tel_ == nullptr) return;
+  const std::string_view text = bus_stack_.bus().fault_message();
+  if (text.empty()) return;
+  telemetry::TextNote n;
+  n.time_ns = now_ns;
+  n.severity = telemetry::Severity::kError;
+  n.size = static_cast<std::uint8_t>(std::min(text.size(), n.text.size()));
+  std::copy_n(text.data(), n.size, n.text.data());
+  tel_->note(n);
 }
 
 void CtlLoop::attach_telemetry(telemetry::TelemetryWriter& writer, double sample_hz) {
@@ -186,9 +200,12 @@ void CtlLoop::cycle(std::int64_t now_ns, bool overrun, std::int64_t wake_latency
   }
   handle_commands(now_ns);
   handle_goal(now_ns);
+  JointBus& bus = bus_stack_.bus();
+  bus.begin_cycle(now_ns);
   controller_->step(now_ns, dt_s, link_.endpoint().last_rx_ns(), overrun, poll_inputs(now_ns));
+  bus.end_cycle(now_ns);
   // The simulated plant moves by the same time (a real bus's drives move by themselves).
-  sim_bus_->advance(dt_ns);
+  bus.advance(dt_ns);
   link_.endpoint().set_status(static_cast<std::uint8_t>(controller_->mode()));
   report_faults(now_ns);
   if (now_ns >= next_state_ns_) {

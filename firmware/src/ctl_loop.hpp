@@ -10,6 +10,7 @@
 
 #include "app/period_stats.hpp"
 #include "board/board.hpp"
+#include "bus/bus_stack.hpp"
 #include "bus/sim_bus.hpp"
 #include "control/joint_controller.hpp"
 #include "inputs/io/input_set.hpp"
@@ -25,11 +26,13 @@ struct CtlLoopConfig {
   std::size_t max_frames_per_cycle = 32;  ///< session-socket datagrams read per cycle
   protocol::EndpointConfig link;
   LinkOptions link_options;
+  BusOptions bus;  ///< overrides of the board's bus section (--can, --can-log, --modbus)
 };
 
 class CtlLoop {
  public:
-  /// Builds the kinematics and the (simulated) joint bus of `board`. Check ok() afterwards.
+  /// Builds the kinematics and the joint bus of `board` (CANopen: configures the drives).
+  /// Check ok() afterwards.
   CtlLoop(const protocol::Key& key, const Board& board, const CtlLoopConfig& cfg,
           protocol::RandomSource rng = {});
   /// False when the board's kinematics or bus could not be built (see error()).
@@ -47,13 +50,21 @@ class CtlLoop {
   [[nodiscard]] inputs::InputSet& inputs() { return inputs_; }
   [[nodiscard]] ControllerLink& link() { return link_; }
   [[nodiscard]] const JointController& controller() const { return *controller_; }
-  [[nodiscard]] SimBus* sim_bus() { return sim_bus_.get(); }
+  [[nodiscard]] SimBus* sim_bus() { return bus_stack_.sim(); }
+  [[nodiscard]] JointBus& bus() { return bus_stack_.bus(); }
+  /// "simulated joints", "CANopen on slcan:… (3 drives)", …
+  [[nodiscard]] const std::string& bus_description() const { return bus_stack_.description(); }
+  [[nodiscard]] const std::string& bus_warnings() const { return bus_stack_.warnings(); }
+  [[nodiscard]] std::string bus_summary() const { return bus_stack_.summary(); }
   [[nodiscard]] const PeriodStats& stats() const { return stats_; }
 
  private:
   void handle_commands(std::int64_t now_ns);
   void handle_goal(std::int64_t now_ns);
   void report_faults(std::int64_t now_ns);
+  static bool is_bus_fault(protocol::FaultCode c);
+  /// The bus's fault sentence to the telemetry writer's notes (stderr and the log).
+  void note_bus_fault(std::int64_t now_ns);
   void log(const telemetry::LogEvent& e) {
     if (tel_ != nullptr) tel_->log(e);
   }
@@ -64,7 +75,7 @@ class CtlLoop {
   // reads another member.
   ControllerLink link_;
   Board board_;
-  std::unique_ptr<SimBus> sim_bus_;  // built at start-up; only a simulated bus exists so far
+  BusStack bus_stack_;  // built at start-up
   std::unique_ptr<JointController> controller_;
   std::int64_t inputs_grace_until_ns_ = 0;  ///< a force source may stay silent until then
   std::int64_t state_every_ns_;

@@ -11,8 +11,8 @@ int run(int argc, char** argv) {
   CLI::App app{
       "sonoservo-ctl: the real-time controller. Listens for authenticated sonoservo frames "
       "(GOAL, COMMAND, HEARTBEAT), runs the robot of --board at the board's period and reports "
-      "STATE.\nThis build drives the board's joints through the in-process simulated bus; real "
-      "joint buses (CANopen, Modbus) arrive with the joint-bus issue."};
+      "STATE.\nJoints: the board's bus (simulated joints, CANopen CiA 402 drives over SLCAN, "
+      "SocketCAN or gs_usb, or Modbus drives; docs/buses.md)."};
   opt.board_path = SONOSERVO_DEFAULT_BOARD;
   app.add_option("--board", opt.board_path, "robot description, boards/NAME.yaml")
       ->capture_default_str();
@@ -53,10 +53,18 @@ int run(int argc, char** argv) {
                  "a force or e-stop input, repeatable: netft:HOST[:PORT][,counts=N]..., "
                  "evdev:PATH,key=NAME..., modem:PATH[,line=cts|dsr|dcd|ri]... (docs/inputs.md)");
   app.add_option("--bus", opt.bus,
-                 "joint bus: 'board' (the board file's) or 'sim' (the in-process simulated "
-                 "joints, for any board with simulation parameters)")
-      ->check(CLI::IsMember({"board", "sim"}))
+                 "joint bus: 'board' (the board file's), 'sim' (the in-process simulated joints, "
+                 "for any board with simulation parameters), 'canopen' or 'modbus'")
+      ->check(CLI::IsMember({"board", "sim", "canopen", "modbus"}))
       ->capture_default_str();
+  app.add_option("--can", opt.can_spec,
+                 "CAN adapter, overriding the board's canopen section: slcan:TTY[@BAUD], "
+                 "socketcan:IFACE or gs_usb[:VID:PID][#SERIAL]");
+  app.add_option("--can-log", opt.can_log,
+                 "log every CAN frame to this file in candump -l format (canplayer replays it)");
+  app.add_option("--modbus", opt.modbus,
+                 "Modbus server, overriding the board's modbus section: HOST:PORT (TCP) or a tty "
+                 "path (RTU)");
   // Like CLI11_PARSE, but every bad command line exits 2 (the project's "bad option" code;
   // CLI11's own codes are 100+), --help and --version 0.
   try {

@@ -5,6 +5,7 @@
 
 #include "cli/demo.hpp"
 #include "cli/keygen.hpp"
+#include "cli/sim_drives.hpp"
 #include "cli/sim_volume.hpp"
 #include "cli/track_accuracy.hpp"
 #include "cli/track_file.hpp"
@@ -33,6 +34,10 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   demo->add_flag("--quiet", demo_opt.quiet, "print only failures");
+  demo->add_option("--ctl-arg", demo_opt.ctl_args,
+                   "an extra argument for sonoservo-ctl, repeatable (e.g. --ctl-arg=--bus "
+                   "--ctl-arg=canopen)")
+      ->allow_extra_args(false);
 
   auto* sim = app.add_subcommand("sim", "simulated devices in their own process, for tests");
   sim->require_subcommand(1);
@@ -132,6 +137,40 @@ int run(int argc, char** argv) {
   vol->add_flag("--compress", vol_opt.compress, "zlib-compress the voxel data");
   vol->add_flag("--quiet", vol_opt.quiet, "print nothing but errors");
 
+  sonoservo::host::SimDrivesOptions drv_opt;
+  auto* drv = sim->add_subcommand(
+      "drives",
+      "the board's joints as simulated drives with plant dynamics: CANopen CiA 402 behind a "
+      "simulated CANable (SLCAN on a pty) or Modbus TCP on loopback, with fault injection from "
+      "--fault and a control socket");
+  drv->add_option("--board", drv_opt.board_path,
+                  "board file; every joint needs sim parameters (default: " +
+                      sonoservo::host::default_sim_drives_board() + ")");
+  drv->add_option("--protocol", drv_opt.protocol, "canopen (SLCAN on a pty) or modbus (TCP)")
+      ->check(CLI::IsMember({"canopen", "modbus"}))
+      ->capture_default_str();
+  drv->add_option("--slcan-link", drv_opt.slcan_link,
+                  "canopen: create a symlink here to the pty slave (the controller's tty)");
+  drv->add_option("--modbus-listen", drv_opt.modbus_listen,
+                  "modbus: TCP address HOST:PORT to listen on (port 0: any free port)")
+      ->capture_default_str();
+  drv->add_option("--control", drv_opt.control_path,
+                  "UNIX socket for line commands (heartbeat-stop N, emcy N CODE, silent N, "
+                  "answer N, drive-fault N [CODE], corrupt P, truncate P, delay MS, clear, "
+                  "status, …)");
+  drv->add_option("--fault", drv_opt.faults,
+                  "inject a fault, KIND[:ARG[:ARG]][@SECONDS] (e.g. heartbeat-stop:2@3.0, "
+                  "corrupt:0.01, emcy:2:0x2310@1); repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  drv->add_option("--seed", drv_opt.seed,
+                  "seed of the corruption/truncation RNG (0: from the clock); printed");
+  drv->add_option("--ready-file", drv_opt.ready_file,
+                  "once serving, write the pty slave path (canopen) or TCP port (modbus) here");
+  drv->add_option("--duration", drv_opt.duration_s, "exit after this many seconds (0: on signal)")
+      ->check(CLI::NonNegativeNumber);
+  drv->add_flag("--quiet", drv_opt.quiet, "print nothing but errors");
+
   auto* track = app.add_subcommand("track", "the instrument tracking pipeline");
   track->require_subcommand(1);
   sonoservo::host::TrackAccuracyOptions acc_opt;
@@ -197,6 +236,7 @@ int run(int argc, char** argv) {
     return sonoservo::host::run_ft_sim(ft_opt);
   }
   if (vol->parsed()) return sonoservo::host::run_sim_volume(vol_opt);
+  if (drv->parsed()) return sonoservo::host::run_sim_drives(drv_opt);
   if (acc->parsed()) return sonoservo::host::run_track_accuracy(acc_opt);
   if (tfl->parsed()) return sonoservo::host::run_track_file(file_opt);
   return 2;

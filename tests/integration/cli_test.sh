@@ -43,8 +43,21 @@ else
 fi
 
 boards=$(dirname "$0")/../../boards
-expect_fail_with "ctl refuses a board whose bus is not built" "only the simulated joint bus" \
+expect_fail_with "ctl refuses a CANopen board without a CAN device" \
+  "bus canopen needs canopen.device in the board file or --can" \
   "$ctl" --key "$dir/k" --board "$boards/arm5.yaml" --listen 127.0.0.1:0 --duration 0.3
+expect_fail_with "ctl names a missing SLCAN tty" "slcan:$dir/no-such-tty" \
+  "$ctl" --key "$dir/k" --board "$boards/arm5.yaml" --can "slcan:$dir/no-such-tty" \
+  --listen 127.0.0.1:0 --duration 0.3
+expect_fail_with "ctl refuses a bad CAN spec" "unknown kind 'cann'" \
+  "$ctl" --key "$dir/k" --board "$boards/arm5.yaml" --can "cann:x" --listen 127.0.0.1:0 \
+  --duration 0.3
+expect_fail_with "ctl names a Modbus server that is not there" "127.0.0.1:1" \
+  "$ctl" --key "$dir/k" --board "$boards/sim3.yaml" --bus modbus --modbus 127.0.0.1:1 \
+  --listen 127.0.0.1:0 --duration 0.3
+expect_fail_with "ctl refuses --can without the CANopen bus" "--can needs the CANopen bus" \
+  "$ctl" --key "$dir/k" --board "$boards/sim3.yaml" --can "slcan:/dev/null" \
+  --listen 127.0.0.1:0 --duration 0.3
 if timeout 10 "$ctl" --key "$dir/k" --board "$boards/arm5.yaml" --bus sim --listen 127.0.0.1:0 \
   --duration 0.3 --quiet; then
   ok "ctl --bus sim runs the arm5 board on simulated joints"

@@ -55,6 +55,9 @@ enum class DriveMode : std::uint8_t {
   kTorque,
   /// Cyclic synchronous position: the drive closes the loop; the controller sends q_ref.
   kPosition,
+  /// Cyclic synchronous velocity: the drive closes the velocity loop; the controller sends
+  /// q̇_ref + kp·(q_ref − q) with kp [1/s] from the joint's gains.
+  kVelocity,
 };
 
 /// Gains of a torque drive (unused for position drives).
@@ -134,6 +137,60 @@ struct OverrunSupervisor {
   std::uint32_t max_consecutive = 3;  ///< this many overruns in a row → controlled stop
 };
 
+/// Which CAN adapter carries CANopen (docs/buses.md).
+enum class CanTransportKind : std::uint8_t {
+  kSlcan,      ///< Lawicel ASCII over a serial tty (CANable, USBtin)
+  kSocketcan,  ///< a Linux SocketCAN interface (can0)
+  kGsUsb,      ///< a candleLight / gs_usb adapter driven from userspace with libusb
+};
+
+/// How the drives are homed (CiA 402).
+enum class HomingKind : std::uint8_t {
+  kNone,   ///< absolute encoders: the drive's position is already the joint position
+  kDrive,  ///< the drive's homing mode (6060h = 6) with `homing_method` (6098h)
+};
+
+/// `canopen:` section of a board file.
+struct CanopenConfig {
+  CanTransportKind transport = CanTransportKind::kSlcan;
+  FixedName<96> device;  ///< tty path, interface name, or gs_usb "VID:PID[#serial]"
+  std::uint32_t bitrate_bps = 1'000'000;            ///< CAN bit rate
+  std::uint32_t tty_baud = 115200;                  ///< SLCAN serial line speed [bit/s]
+  std::int64_t sdo_timeout_ns = 100'000'000;        ///< one SDO transfer at start-up
+  std::int64_t boot_timeout_ns = 2'000'000'000;     ///< drives' boot-up / first heartbeat
+  std::int64_t enable_timeout_ns = 1'000'000'000;   ///< CiA 402 power-up to operation enabled
+  std::int64_t heartbeat_producer_ns = 10'000'000;  ///< written to each drive's 1017h
+  HomingKind homing = HomingKind::kNone;
+  std::int8_t homing_method = 35;  ///< 6098h (35: current position is home)
+  std::int64_t homing_timeout_ns = 30'000'000'000;
+  /// SYNC (and so the drives' setpoint and feedback rate) every sync_divider control cycles;
+  /// raise it when the bus load of one SYNC per cycle is too high (docs/buses.md, bus load).
+  std::uint8_t sync_divider = 1;
+  /// TPDO2 (velocity and torque actual) every tpdo2_every SYNCs (transmission type N).
+  std::uint8_t tpdo2_every = 1;
+};
+
+/// Modbus transport (docs/buses.md).
+enum class ModbusTransport : std::uint8_t { kTcp, kRtu };
+/// Order of the two 16-bit registers of a 32-bit value.
+enum class WordOrder : std::uint8_t {
+  kHighFirst,  ///< big-endian words: register n holds bits 31 … 16 (the common default)
+  kLowFirst,   ///< register n holds bits 15 … 0
+};
+
+/// `modbus:` section of a board file. Each joint's node_id is its Modbus unit id.
+struct ModbusConfig {
+  ModbusTransport transport = ModbusTransport::kTcp;
+  FixedName<96> device;         ///< "host:port" (TCP) or a tty path (RTU)
+  std::uint32_t baud = 115200;  ///< RTU line speed
+  char parity = 'N';            ///< RTU: 'N', 'E' or 'O'
+  std::uint8_t stop_bits = 1;   ///< RTU
+  WordOrder word_order = WordOrder::kHighFirst;
+  std::int64_t timeout_ns = 10'000'000;     ///< one request's response time
+  std::int64_t reconnect_ns = 500'000'000;  ///< wait between reconnection attempts
+  std::uint32_t rate_divider = 1;           ///< I/O round at most every rate_divider control cycles
+};
+
 struct Board {
   // Ordered for packing (Eigen members first); see the loader for the file's sections.
   JointVector home = JointVector::Zero();  ///< [ju]; entries past n_joints are zero
@@ -153,6 +210,8 @@ struct Board {
   SafetyLimits safety;
   Watchdogs watchdogs;
   OverrunSupervisor overrun;
+  CanopenConfig canopen;  ///< used when bus == kCanopen
+  ModbusConfig modbus;    ///< used when bus == kModbus
 
   std::uint32_t id = 0;  ///< announced in WELCOME.board_id
   BusType bus = BusType::kSim;

@@ -108,6 +108,10 @@ Outcome JointController::on_command(const protocol::Command& c, std::int64_t now
       in.last_host_rx_ns = last_host_rx_ns_;
       in.host_link_matters = false;  // the reset itself arrived over the link
       in.target_valid = target_valid_;
+      // Latched drive faults are reset at the drives too; those the drives need a few cycles to
+      // clear (a CiA 402 fault reset) keep the reset refused until they are gone: the operator
+      // repeats it (docs/buses.md, fault reset).
+      bus_.reset_faults();
       in.bus_faults = bus_.fault_bits();
       if (supervisor_.reset(in) & ~Supervisor::bit(FaultCode::kTargetInvalid)) {
         return {Reason::kFaultActive};
@@ -129,8 +133,15 @@ Outcome JointController::on_command(const protocol::Command& c, std::int64_t now
   if (auto r = refuse_if_latched(); !r.ok()) return r;
   switch (c.code) {
     case CommandCode::kHome:
-      start_joint_move(board_.home);
-      homed_ = true;
+      // Drives that home themselves (CiA 402 homing mode) do so first; the move to the board's
+      // home pose follows when they report homing attained (step()).
+      if (bus_.start_homing()) {
+        bus_homing_ = true;
+        homed_ = false;
+      } else {
+        start_joint_move(board_.home);
+        homed_ = true;
+      }
       break;
     case CommandCode::kWorkspaceView:
       start_joint_move(board_.view);
@@ -230,6 +241,24 @@ Outcome JointController::on_goal(const protocol::Goal& g, std::int64_t now_ns) {
   return {};
 }
 
+void JointController::step_bus_homing() {
+  if (mode_ != Mode::kHoming) {  // stopped, faulted or held meanwhile: the drives stop homing
+    bus_homing_ = false;
+    return;
+  }
+  const int state = bus_.homing_state();
+  if (state == 2) {  // homing attained: the drives' positions are referenced now
+    bus_homing_ = false;
+    sync_to_measured();
+    start_joint_move(board_.home);
+    homed_ = true;
+  } else if (state < 0) {  // failed or timed out (the bus says why): idle, not homed
+    bus_homing_ = false;
+    sync_to_measured();
+    apply(Event::kMotionDone);
+  }
+}
+
 void JointController::on_session_opened(std::int64_t /*now_ns*/) {
   if (mode_ == Mode::kFollowing || mode_ == Mode::kMoving || mode_ == Mode::kHoming) {
     brake();
@@ -288,8 +317,9 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
     sync_to_measured();
     apply(Event::kEnabled);
   }
+  if (bus_homing_) step_bus_homing();
   const bool powered = mode_ != Mode::kOff && mode_ != Mode::kFault && mode_ != Mode::kEnabling;
-  if (powered) {
+  if (powered && !bus_homing_) {
     run_motion(dt_s);
   } else {
     sync_to_measured();
@@ -340,7 +370,9 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
 
   // Completion events.
   if (motion_settled()) {
-    if (mode_ == Mode::kHoming || mode_ == Mode::kMoving) apply(Event::kMotionDone);
+    if ((mode_ == Mode::kHoming && !bus_homing_) || mode_ == Mode::kMoving) {
+      apply(Event::kMotionDone);
+    }
     if (mode_ == Mode::kStopping) {
       switch (after_stop_) {
         case AfterStop::kHold:

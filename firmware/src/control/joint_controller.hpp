@@ -113,6 +113,8 @@ class JointController {
   void sync_to_measured();
   void react(const Verdict& v);
   void run_motion(double dt_s);
+  /// Homing through the drives (JointBus::start_homing): watches it, then moves home.
+  void step_bus_homing();
   void track_path(double dt_s);
   void command_joints(double dt_s);
   [[nodiscard]] bool motion_settled() const;
@@ -154,7 +156,8 @@ class JointController {
   std::int64_t now_ns_ = 0;
   double dt_prev_s_ = 0.0;  ///< length of the previous cycle [s], 0 after a re-sync
   bool homed_ = false;
-  int ik_misses_ = 0;  ///< in-loop IK cycles in a row without convergence
+  bool bus_homing_ = false;  ///< the drives are homing themselves (CiA 402 homing mode)
+  int ik_misses_ = 0;        ///< in-loop IK cycles in a row without convergence
 };
 
 }  // namespace sonoservo::fw

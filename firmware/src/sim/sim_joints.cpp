@@ -64,7 +64,7 @@ bool SimJoints::command_effort(std::size_t i, double effort) {
 }
 
 bool SimJoints::command_position(std::size_t i, double q_ref, double v_ref) {
-  if (i >= cfg_.n_joints || cfg_.joint[i].mode != DriveMode::kPosition) return false;
+  if (i >= cfg_.n_joints || cfg_.joint[i].mode == DriveMode::kTorque) return false;
   if (!std::isfinite(q_ref) || !std::isfinite(v_ref)) return false;
   s_[i].cmd_q = q_ref;
   s_[i].cmd_v = v_ref;

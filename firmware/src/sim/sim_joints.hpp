@@ -67,8 +67,9 @@ class SimJoints {
   /// Torque drives: effort command [N·m] or [N]; false (ignored) for a position drive or a bad
   /// index. Saturated at the joint's effort_max when applied.
   bool command_effort(std::size_t i, double effort);
-  /// Position drives: setpoint [ju] and optional velocity feedforward [ju/s]; false (ignored)
-  /// for a torque drive or a bad index.
+  /// Position and velocity drives (a velocity drive is emulated as a position loop following
+  /// the setpoint its caller integrates): setpoint [ju] and optional velocity feedforward
+  /// [ju/s]; false (ignored) for a torque drive or a bad index.
   bool command_position(std::size_t i, double q_ref, double v_ref = 0.0);
 
   /// Advances the simulation by dt_ns (> 0), in sub-steps of at most max_substep_ns.

@@ -78,6 +78,17 @@ struct LogEvent {
 static_assert(std::is_trivially_copyable_v<LogEvent>);
 static_assert(sizeof(LogEvent) == 64);
 
+/// A sentence for the operator from the RT side (a joint bus's fault message: "joint 1 'y'
+/// (node 2): no heartbeat for 21 ms"). Fixed size; longer text is cut.
+struct TextNote {
+  std::int64_t time_ns = 0;  ///< monotonic clock [ns]
+  Severity severity = Severity::kInfo;
+  std::uint8_t size = 0;  ///< bytes used in text
+  std::array<char, 118> text{};
+};
+static_assert(std::is_trivially_copyable_v<TextNote>);
+static_assert(sizeof(TextNote) == 128);
+
 /// Event constructors (constexpr, no allocation): the RT side calls these.
 namespace event {
 

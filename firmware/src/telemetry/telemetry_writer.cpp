@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <ctime>
@@ -190,6 +191,18 @@ bool TelemetryWriter::drain_once() {
     const std::size_t at = log_buf_.size();
     append_event_line(e, log_buf_);
     if (cfg_.log_to_stderr && e.severity >= cfg_.stderr_min) err_buf_.append(log_buf_, at);
+    ++n_events;
+  }
+  TextNote note;
+  for (std::size_t i = 0; i < notes_.capacity() && notes_.try_pop(note); ++i) {
+    const std::size_t at = log_buf_.size();
+    append_time_s(note.time_ns, log_buf_);
+    log_buf_ += ' ';
+    log_buf_ += to_string(note.severity);
+    log_buf_ += " note ";
+    log_buf_.append(note.text.data(), std::min<std::size_t>(note.size, note.text.size()));
+    log_buf_ += '\n';
+    if (note.severity >= Severity::kWarning) err_buf_.append(log_buf_, at);
     ++n_events;
   }
   if (!csv_buf_.empty()) write_all(csv_fd_, cfg_.telemetry_path, csv_buf_);

@@ -80,6 +80,9 @@ class TelemetryWriter {
   bool push_sample(const CycleSample& s) noexcept { return samples_.try_push(s); }
   /// RT side (one producer thread): copy an event into the ring. False, counted, when full.
   bool log(const LogEvent& e) noexcept { return events_.try_push(e); }
+  /// RT side: copy a sentence into the note ring (written to the log file and, whatever the
+  /// configuration, to stderr when its severity is warning or above). False when full.
+  bool note(const TextNote& n) noexcept { return notes_.try_push(n); }
 
   [[nodiscard]] TelemetryStats stats() const;
   /// Scheduling policy the writer thread observed for itself (SCHED_OTHER …); −1 before start().
@@ -102,6 +105,7 @@ class TelemetryWriter {
   // in the order that leaves no padding.
   SpscRing<CycleSample> samples_;
   SpscRing<LogEvent> events_;
+  SpscRing<TextNote> notes_{64};
   pthread_t thread_{};
   // Written by the consumer only; read by anyone.
   std::atomic<std::uint64_t> samples_written_{0};

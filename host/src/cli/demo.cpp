@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "cli/session_client.hpp"
 #include "cli/spawn.hpp"
 #include "link/host_link.hpp"
 #include "sonoservo/protocol/describe.hpp"
@@ -26,9 +27,7 @@ using namespace protocol;
 namespace fs = std::filesystem;
 
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return session_now_ns();
 }
 
 bool g_quiet = false;
@@ -42,109 +41,6 @@ bool g_quiet = false;
   va_end(ap);
   std::fflush(stdout);
 }
-
-// Pumps the link and keeps what the demo needs to know.
-class DemoSession {
- public:
-  explicit DemoSession(HostLink& link) : link_(link) {}
-
-  void pump() {
-    const std::int64_t t = now_ns();
-    link_.tick(t);
-    RxResult r;
-    while (link_.receive_one(now_ns(), r)) {
-      if (!r.ok() || !r.has_message) continue;
-      if (const auto* s = std::get_if<State>(&r.message)) {
-        state = *s;
-        ++states;
-      } else if (const auto* a = std::get_if<Ack>(&r.message)) {
-        if (a->request_id == waiting_id_) answered_ = true, refused_ = Reason::kNone;
-      } else if (const auto* n = std::get_if<Nack>(&r.message)) {
-        last_nack = *n;
-        const std::uint64_t bit = 1ULL << (static_cast<unsigned>(n->reason) & 63U);
-        if ((nack_reasons & bit) == 0) {
-          say("  controller refused %s %u: %s\n", to_string(static_cast<MsgType>(n->ref_type)),
-              n->request_id, explain(n->reason));
-        }
-        nack_reasons |= bit;
-        if (n->ref_type == static_cast<std::uint8_t>(MsgType::kCommand) &&
-            n->request_id == waiting_id_) {
-          answered_ = true;
-          refused_ = n->reason;
-        }
-      } else if (const auto* f = std::get_if<FaultEvent>(&r.message)) {
-        faults.push_back(*f);
-        if (f->raised) {
-          say("  fault raised: %s (reaction: %s)\n", to_string(f->code), to_string(f->reaction));
-        }
-      }
-    }
-  }
-
-  /// Receives only: sends nothing, not even heartbeats (a host that hangs) for `seconds`.
-  void go_silent(double seconds) {
-    const std::int64_t end = now_ns() + static_cast<std::int64_t>(seconds * 1e9);
-    RxResult r;
-    while (now_ns() < end) {
-      while (link_.receive_one(now_ns(), r)) {
-        if (r.ok() && r.has_message && std::holds_alternative<State>(r.message)) {
-          state = std::get<State>(r.message);
-          ++states;
-        }
-      }
-      link_.wait(1);
-    }
-  }
-
-  /// Pumps until pred() or timeout; true if pred() held.
-  bool wait_for(const std::function<bool()>& pred, double timeout_s) {
-    const std::int64_t end = now_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
-    while (now_ns() < end) {
-      pump();
-      if (pred()) return true;
-      link_.wait(1);
-    }
-    return false;
-  }
-
-  /// Sends a command and waits for its ACK/NACK. Returns the NACK reason, kNone for ACK, or
-  /// nullopt on timeout.
-  std::optional<Reason> command(CommandCode code, std::span<const float> args = {}) {
-    Command c;
-    c.request_id = ++request_id_;
-    c.code = code;
-    c.arg_count = static_cast<std::uint8_t>(args.size());
-    for (std::size_t i = 0; i < args.size(); ++i) c.args[i] = args[i];
-    waiting_id_ = c.request_id;
-    answered_ = false;
-    if (!link_.send(c, now_ns()).ok()) return std::nullopt;
-    if (!wait_for([this] { return answered_; }, 1.0)) return std::nullopt;
-    return refused_;
-  }
-
-  bool goal(const std::array<float, 3>& p, bool valid) {
-    Goal g;
-    g.goal_id = ++goal_id_;
-    g.sample_time_ns = now_ns();
-    g.target_valid = valid;
-    g.position_mm = p;
-    return link_.send(g, now_ns()).ok();
-  }
-
-  State state;
-  std::uint64_t states = 0;
-  std::optional<Nack> last_nack;
-  std::uint64_t nack_reasons = 0;  ///< bit r: a NACK with reason r arrived
-  std::vector<FaultEvent> faults;
-
- private:
-  HostLink& link_;
-  std::uint32_t request_id_ = 0;
-  std::uint32_t goal_id_ = 0;
-  std::uint32_t waiting_id_ = 0;
-  bool answered_ = false;
-  Reason refused_ = Reason::kNone;
-};
 
 double distance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
   double s = 0.0;
@@ -193,9 +89,11 @@ int run_demo(const DemoOptions& opt) {
   // The demo runs on whatever machine it is given, usually not a real-time one: ask for
   // SCHED_FIFO (granted to root; a warning otherwise) and tolerate longer runs of missed
   // deadlines than a deployment would (the board's default is 3).
-  if (!child.start({ctl, "--key", key_path, "--listen", "127.0.0.1:0", "--port-file", port_path,
-                    "--quiet", "--rt-priority", "10", "--overrun-limit", "50"},
-                   error)) {
+  std::vector<std::string> argv = {
+      ctl,       "--key",   key_path,        "--listen", "127.0.0.1:0",     "--port-file",
+      port_path, "--quiet", "--rt-priority", "10",       "--overrun-limit", "50"};
+  argv.insert(argv.end(), opt.ctl_args.begin(), opt.ctl_args.end());
+  if (!child.start(argv, error)) {
     std::fprintf(stderr, "sonoservo demo: %s\n", error.c_str());
     return 1;
   }
@@ -222,7 +120,7 @@ int run_demo(const DemoOptions& opt) {
     std::fprintf(stderr, "sonoservo demo: %s\n", error.c_str());
     return 1;
   }
-  DemoSession s(link);
+  SessionClient s(link, opt.quiet);
   std::vector<Step> steps;
   auto check = [&steps](const char* what, bool ok) {
     steps.push_back({what, ok});
@@ -236,7 +134,13 @@ int run_demo(const DemoOptions& opt) {
   check("startup acknowledged", s.command(CommandCode::kStartup) == Reason::kNone);
   check("drives enabled", s.wait_for([&s] { return s.state.mode == Mode::kIdle; }, 3.0));
   check("home acknowledged", s.command(CommandCode::kHome) == Reason::kNone);
-  check("robot homed and idle", s.wait_for([&s] { return s.state.mode == Mode::kIdle; }, 5.0));
+  // Homed flag and idle: a STATE sent before the HOME took effect says idle too.
+  check("robot homed and idle", s.wait_for(
+                                    [&s] {
+                                      return s.state.mode == Mode::kIdle &&
+                                             (s.state.flags & state_flags::kHomed) != 0;
+                                    },
+                                    8.0));
   check("follow acknowledged", s.command(CommandCode::kFollow) == Reason::kNone);
 
   // Targets in the robot base frame [mm], visited in turn like the servoing paper's runs.

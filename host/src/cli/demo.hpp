@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace sonoservo::host {
 
@@ -13,6 +14,9 @@ struct DemoOptions {
   double dwell_s = 1.5;      ///< time per target [s]
   double goal_rate_hz = 25;  ///< GOAL stream rate (the scanner's volume rate) [Hz]
   bool quiet = false;
+  /// Extra arguments for sonoservo-ctl, e.g. {"--bus", "canopen", "--can", "slcan:/tmp/tty"}
+  /// to run the demo against simulated drives in another process (integration tests).
+  std::vector<std::string> ctl_args;
 };
 
 int run_demo(const DemoOptions& opt);

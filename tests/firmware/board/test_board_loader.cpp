@@ -417,7 +417,7 @@ TEST_F(BoardFiles, MalformedBoardsRefusedWithPosition) {
        ":44:3: poses.homme: unknown key (did you mean 'home'?)"},
       {"unknown key, nothing near", edit("bus: sim\n", "bus: sim\ncolour: red\n"),
        ":4:1: colour: unknown key (known: name, id, bus, period_us, kinematics, joints, "
-       "workspace, port, poses, path, safety, watchdogs, overrun)"},
+       "workspace, port, poses, path, safety, watchdogs, overrun, canopen, modbus)"},
       {"duplicate key", edit("id: 7\n", "id: 7\nid: 8\n"),
        ":3:1: id: duplicate key (first at line 2)"},
       {"bad choice, suggested", edit("  type: cartesian3\n", "  type: cartesain3\n"),

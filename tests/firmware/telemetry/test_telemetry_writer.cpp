@@ -7,6 +7,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -103,6 +104,32 @@ TEST(TelemetryWriter, WritesHeaderRowsAndLogLinesThroughItsThread) {
   EXPECT_EQ(log[1], "0.000000001 info mode-change from=off to=enabling");
   EXPECT_EQ(log[2], "3.000000000 info shutdown cycles=3000 overruns=0");
   EXPECT_NE(summary(st).find("3000 samples, 3 events written"), std::string::npos);
+}
+
+TEST(TelemetryWriter, NotesReachTheLogFileInOrder) {
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  TelemetryWriterConfig cfg = config(dir);
+  TelemetryWriter w(cfg);
+  std::string err;
+  ASSERT_TRUE(w.open(err)) << err;
+  auto note = [](std::int64_t t, Severity sev, const std::string& text) {
+    TextNote n;
+    n.time_ns = t;
+    n.severity = sev;
+    n.size = static_cast<std::uint8_t>(std::min(text.size(), n.text.size()));
+    std::copy_n(text.begin(), n.size, n.text.begin());
+    return n;
+  };
+  EXPECT_TRUE(w.note(note(2'000'000, Severity::kInfo, "bus: 3 drives operational")));
+  // Longer than the note holds: cut at its capacity.
+  EXPECT_TRUE(w.note(note(3'000'000, Severity::kError, std::string(200, 'x'))));
+  const TelemetryStats st = w.stop();  // drains on this thread (never started)
+  EXPECT_EQ(st.events_written, 2U);
+  const auto log = read_lines(cfg.log_path);
+  ASSERT_EQ(log.size(), 2U);
+  EXPECT_EQ(log[0], "0.002000000 info note bus: 3 drives operational");
+  EXPECT_EQ(log[1], "0.003000000 error note " + std::string(TextNote{}.text.size(), 'x'));
 }
 
 TEST(TelemetryWriter, FullRingsCountDropsAndTheLogSaysSo) {

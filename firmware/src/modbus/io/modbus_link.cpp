@@ -1,0 +1,166 @@
+#include "modbus/io/modbus_link.hpp"
+
+#include <modbus/modbus.h>
+
+#include <cerrno>
+#include <string>
+
+#include "modbus/modbus_endpoint.hpp"
+
+namespace sonoservo::fw::modbus {
+
+namespace {
+
+void set_timeout(modbus_t* ctx, std::int64_t ns, bool byte) {
+  if (ns <= 0) ns = 1'000'000;
+  const auto sec = static_cast<std::uint32_t>(ns / 1'000'000'000);
+  const auto usec = static_cast<std::uint32_t>((ns % 1'000'000'000) / 1000);
+  if (byte) {
+    modbus_set_byte_timeout(ctx, sec, usec);
+  } else {
+    modbus_set_response_timeout(ctx, sec, usec);
+  }
+}
+
+void append_duration(MessageText& m, std::int64_t ns) {
+  if (ns % 1'000'000 == 0) {
+    m.append_int(ns / 1'000'000).append(" ms");
+  } else {
+    m.append_int(ns / 1000).append(" us");
+  }
+}
+
+}  // namespace
+
+LinkError classify_errno(int err, std::uint8_t& exception_code) {
+  exception_code = 0;
+  if (err > MODBUS_ENOBASE && err <= EMBXGTAR) {
+    exception_code = static_cast<std::uint8_t>(err - MODBUS_ENOBASE);
+    return LinkError::kException;
+  }
+  switch (err) {
+    case ETIMEDOUT:
+      return LinkError::kTimeout;
+    case ECONNRESET:
+    case ECONNREFUSED:
+    case ECONNABORTED:
+    case EPIPE:
+    case ENOTCONN:
+    case EBADF:
+    case EIO:
+    case ENETDOWN:
+    case ENETUNREACH:
+    case EHOSTUNREACH:
+    case ENXIO:
+    case ENODEV:
+      return LinkError::kDisconnect;
+    default:
+      return LinkError::kProtocol;
+  }
+}
+
+ModbusLink::ModbusLink(const ModbusConfig& cfg) : cfg_(cfg) {}
+
+ModbusLink::~ModbusLink() {
+  close();
+  if (ctx_ != nullptr) modbus_free(ctx_);
+}
+
+void ModbusLink::begin_message(MessageText& m, std::uint8_t unit) const {
+  m.clear();
+  m.append("modbus ").append(cfg_.device.view()).append(" unit ").append_int(unit).append(": ");
+}
+
+bool ModbusLink::open(MessageText& error) {
+  error.clear();
+  if (open_) return true;
+  if (ctx_ == nullptr) {
+    const std::string device(cfg_.device.view());
+    if (cfg_.transport == ModbusTransport::kTcp) {
+      TcpEndpoint ep;
+      if (!parse_tcp_endpoint(device, ep)) {
+        error.append("modbus ").append(device).append(": not a TCP \"host:port\"");
+        return false;
+      }
+      const std::string host(ep.host);
+      const std::string port = std::to_string(ep.port);
+      ctx_ = modbus_new_tcp_pi(host.c_str(), port.c_str());
+    } else {
+      ctx_ = modbus_new_rtu(device.c_str(), static_cast<int>(cfg_.baud), cfg_.parity, 8,
+                            cfg_.stop_bits);
+    }
+    if (ctx_ == nullptr) {
+      error.append("modbus ").append(device).append(": ").append(modbus_strerror(errno));
+      return false;
+    }
+    set_timeout(ctx_, cfg_.timeout_ns, false);
+    set_timeout(ctx_, cfg_.timeout_ns, true);
+  }
+  if (modbus_connect(ctx_) != 0) {
+    const int err = errno;
+    error.append("modbus ").append(cfg_.device.view()).append(": connect failed: ");
+    error.append(modbus_strerror(err));
+    return false;
+  }
+  open_ = true;
+  return true;
+}
+
+void ModbusLink::close() {
+  if (ctx_ != nullptr && open_) modbus_close(ctx_);
+  open_ = false;
+}
+
+LinkError ModbusLink::classify(int err, std::uint8_t unit, std::string_view what,
+                               MessageText& error) {
+  const LinkError e = classify_errno(err, last_exception_);
+  begin_message(error, unit);
+  error.append(what);
+  switch (e) {
+    case LinkError::kTimeout:
+      error.append(" timed out after ");
+      append_duration(error, cfg_.timeout_ns);
+      modbus_flush(ctx_);
+      break;
+    case LinkError::kException:
+      error.append(": exception ").append_int(last_exception_).append(" (");
+      error.append(exception_message(last_exception_)).append(")");
+      break;
+    case LinkError::kDisconnect:
+      error.append(": connection lost (").append(modbus_strerror(err)).append(")");
+      break;
+    case LinkError::kProtocol:
+    case LinkError::kNone:
+      error.append(": invalid answer (").append(modbus_strerror(err)).append(")");
+      modbus_flush(ctx_);
+      break;
+  }
+  return e;
+}
+
+LinkError ModbusLink::write_command(std::uint8_t unit, const CommandRegisters& regs,
+                                    MessageText& error) {
+  if (!open_) {
+    begin_message(error, unit);
+    error.append("not connected");
+    return LinkError::kDisconnect;
+  }
+  modbus_set_slave(ctx_, unit);
+  const int rc = modbus_write_registers(ctx_, kCommandStart, kCommandCount, regs.data());
+  if (rc == kCommandCount) return LinkError::kNone;
+  return classify(rc < 0 ? errno : EMBBADDATA, unit, "write of registers 0..6", error);
+}
+
+LinkError ModbusLink::read_status(std::uint8_t unit, StatusRegisters& regs, MessageText& error) {
+  if (!open_) {
+    begin_message(error, unit);
+    error.append("not connected");
+    return LinkError::kDisconnect;
+  }
+  modbus_set_slave(ctx_, unit);
+  const int rc = modbus_read_registers(ctx_, kStatusStart, kStatusCount, regs.data());
+  if (rc == kStatusCount) return LinkError::kNone;
+  return classify(rc < 0 ? errno : EMBBADDATA, unit, "read of registers 16..22", error);
+}
+
+}  // namespace sonoservo::fw::modbus
