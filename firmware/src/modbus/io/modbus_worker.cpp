@@ -103,7 +103,8 @@ void ModbusBus::worker_round(modbus::FeedbackSnapshot& fb, const modbus::Command
     }
     fb.joint[i].link_error = true;
     if (e != LinkError::kTimeout) any_answer = true;
-    if (all_ok) {
+    const bool first_error = all_ok;
+    if (first_error) {
       fb.error = msg;
       fb.error_joint = static_cast<std::uint8_t>(i);
     }
@@ -129,6 +130,9 @@ void ModbusBus::worker_round(modbus::FeedbackSnapshot& fb, const modbus::Command
         for (std::size_t k = i; k < n_; ++k) fb.joint[k].link_error = true;
         return;
     }
+    // The loop learns of the first failure now, not after the rest of the round (whose other
+    // requests may time out too): the fault comes within the timeout, not a multiple of it.
+    if (first_error) feedback_.publish(fb);
   }
   if (all_ok) {
     fb.error.clear();
