@@ -181,6 +181,7 @@ int run_controller(const CtlOptions& opt) {
     if (opt.duration_s > 0 && static_cast<double>(now - t0) * 1e-9 > opt.duration_s) break;
     loop.cycle(now, overrun, now - deadline);
   }
+  loop.shutdown_bus();
   if (telemetry_on) {
     const auto l = loop.stats().snapshot();
     tel.log(telemetry::event::shutdown(LoopClock::now_ns(), l.cycles, l.overruns));

@@ -56,6 +56,8 @@ class CtlLoop {
   [[nodiscard]] const std::string& bus_description() const { return bus_stack_.description(); }
   [[nodiscard]] const std::string& bus_warnings() const { return bus_stack_.warnings(); }
   [[nodiscard]] std::string bus_summary() const { return bus_stack_.summary(); }
+  /// After the last cycle: drives off and left safe (BusStack::shutdown).
+  void shutdown_bus() { bus_stack_.shutdown(board_.period_ns); }
   [[nodiscard]] const PeriodStats& stats() const { return stats_; }
 
  private:

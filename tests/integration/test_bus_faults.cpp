@@ -136,6 +136,14 @@ class BusFaults : public ::testing::TestWithParam<std::string> {
   void TearDown() override {
     if (ctl_.running()) {
       EXPECT_EQ(ctl_.stop(3000), 0) << "controller exit status";
+      // The controller left the drives off: CANopen drives disabled and pre-operational.
+      const std::string status = control(dir_ + "/ctl.sock", "status");
+      if (GetParam() == "canopen") {
+        EXPECT_EQ(status.rfind("ok", 0), 0U) << status;
+        EXPECT_EQ(status.find(":enabled"), std::string::npos) << status;
+        EXPECT_EQ(status.find(":operational"), std::string::npos) << status;
+        EXPECT_NE(status.find(":pre-operational"), std::string::npos) << status;
+      }
     }
     sim_.stop(3000);
     std::error_code ec;

@@ -129,6 +129,19 @@ bool BusStack::build(const Board& board, const JointVector& q0, const BusOptions
   return true;
 }
 
+void BusStack::shutdown(std::int64_t period_ns, int cycles) {
+  if (!bus_ || sim_ != nullptr) return;
+  bus_->disable();
+  MonotonicClock clock;
+  for (int i = 0; i < cycles; ++i) {
+    const std::int64_t now = clock.now_ns();
+    bus_->begin_cycle(now);
+    bus_->end_cycle(now);
+    clock.sleep_ns(period_ns);
+  }
+  if (canopen_ != nullptr) canopen_->send_nmt(canopen::NmtCommand::kPreOperational);
+}
+
 std::string BusStack::summary() const {
   auto n = [](std::uint64_t v) { return std::to_string(v); };
   if (canopen_ != nullptr && transport_ != nullptr) {

@@ -56,6 +56,11 @@ class BusStack {
   /// sent and received, dropped, malformed, error frames, bus-off; Modbus rounds, timeouts,
   /// exceptions, reconnections and round times. Not for the loop (allocates).
   [[nodiscard]] std::string summary() const;
+  /// After the loop: power the drives off and leave them safe before the process exits.
+  /// Disables, then runs `cycles` more bus cycles `period_ns` apart so the drives hear it
+  /// (CANopen: "disable voltage" RPDOs and SYNC; Modbus: a round with enable low), then puts
+  /// CANopen drives in NMT pre-operational (no PDOs: nothing moves them until the next start).
+  void shutdown(std::int64_t period_ns, int cycles = 20);
 
  private:
   std::unique_ptr<canopen::BusClock> clock_;
