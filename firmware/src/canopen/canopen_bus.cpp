@@ -14,7 +14,7 @@ constexpr std::int64_t kSdoPoll_ns = 100'000;  ///< start-up polling step while 
 constexpr std::int64_t kWaitPoll_ns = 1'000'000;
 
 std::string hex32(std::uint32_t v) {
-  TextBuffer<12> t;
+  fw::FixedText<12> t;
   t.hex(v, 8);
   return std::string(t.view());
 }

@@ -11,12 +11,12 @@
 #include <string_view>
 
 #include "board/board.hpp"
+#include "bus/fixed_text.hpp"
 #include "bus/joint_bus.hpp"
 #include "can/can_transport.hpp"
 #include "canopen/cia301.hpp"
 #include "canopen/cia402.hpp"
 #include "canopen/pdo_config.hpp"
-#include "canopen/text_buffer.hpp"
 #include "sonoservo/protocol/types.hpp"
 
 namespace sonoservo::canopen {
@@ -152,11 +152,11 @@ class CanopenMaster {
 
   HomingPhase homing_ = HomingPhase::kIdle;
   std::int64_t homing_started_ns_ = 0;
-  TextBuffer<160> homing_message_;
+  fw::FixedText<160> homing_message_;
 
   std::uint32_t fault_bits_ = 0;
   std::uint8_t fault_joint_ = 0xFF;
-  TextBuffer<192> fault_message_;
+  fw::FixedText<192> fault_message_;
   MasterCounters counters_;
 };
 

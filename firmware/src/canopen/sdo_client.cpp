@@ -2,6 +2,7 @@
 
 #include "canopen/cia301.hpp"
 #include "canopen/cob_id.hpp"
+#include "sonoservo/protocol/wire.hpp"
 
 namespace sonoservo::canopen {
 namespace {
@@ -16,12 +17,6 @@ constexpr std::uint8_t kScsUploadSegment = 0x00;
 constexpr std::uint8_t kScsDownloadSegment = 0x20;
 constexpr std::uint8_t kScsUploadInit = 0x40;
 constexpr std::uint8_t kScsDownloadInit = 0x60;
-
-std::uint32_t le32(const std::array<std::uint8_t, 8>& d, std::size_t at) {
-  return static_cast<std::uint32_t>(d[at]) | (static_cast<std::uint32_t>(d[at + 1]) << 8) |
-         (static_cast<std::uint32_t>(d[at + 2]) << 16) |
-         (static_cast<std::uint32_t>(d[at + 3]) << 24);
-}
 
 void put_mux(std::array<std::uint8_t, 8>& b, std::uint16_t index, std::uint8_t sub) {
   b[1] = static_cast<std::uint8_t>(index & 0xFFU);
@@ -128,7 +123,7 @@ bool SdoClient::on_frame(const can::CanFrame& f, std::int64_t now_ns) {
   const std::uint8_t cs = f.data[0] & 0xE0U;
   if (cs == kCsAbort) {
     // Index/sub of the abort are not checked: one transfer at a time, so it is ours.
-    fail(SdoStatus::kAborted, le32(f.data, 4), false);
+    fail(SdoStatus::kAborted, protocol::load_u32(f.data.data() + 4), false);
     return true;
   }
   deadline_ns_ = now_ns + timeout_ns_;
@@ -189,7 +184,7 @@ void SdoClient::on_upload(const can::CanFrame& f) {
       phase_ = Phase::kNone;
       return;
     }
-    expected_ = sized ? le32(f.data, 4) : 0;
+    expected_ = sized ? protocol::load_u32(f.data.data() + 4) : 0;
     if (expected_ > kMaxSdoData) return fail(SdoStatus::kTooLarge, kAbortOutOfMemory, true);
     phase_ = Phase::kUpSegment;
     std::array<std::uint8_t, 8> b{};

@@ -11,8 +11,8 @@
 #include <span>
 #include <string_view>
 
+#include "bus/fixed_text.hpp"
 #include "can/can_transport.hpp"
-#include "canopen/text_buffer.hpp"
 
 namespace sonoservo::canopen {
 
@@ -90,7 +90,7 @@ class SdoClient {
   std::size_t offset_ = 0;    ///< download: bytes sent so far
   std::size_t expected_ = 0;  ///< upload: size announced by the server (0: not announced)
   std::uint64_t unexpected_ = 0;
-  TextBuffer<192> message_;
+  fw::FixedText<192> message_;
 };
 
 }  // namespace sonoservo::canopen

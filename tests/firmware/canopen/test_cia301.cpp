@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "canopen/text_buffer.hpp"
+#include "bus/fixed_text.hpp"
 
 namespace sonoservo::canopen {
 namespace {
@@ -105,13 +105,13 @@ TEST(Cia301, SdoAbortMessages) {
   EXPECT_EQ(sdo_abort_description(0x12345678), "unknown abort code");
 }
 
-TEST(Cia301, TextBuffer) {
-  TextBuffer<16> t;
+TEST(Cia301, FixedText) {
+  fw::FixedText<16> t;
   t.add("a=").dec(-42).add(' ').hex(0x1A2B, 4);
   EXPECT_EQ(t.view(), "a=-42 0x1A2B");
   t.add("0123456789");  // truncates at the capacity
   EXPECT_EQ(t.view().size(), 16U);
-  TextBuffer<24> m;
+  fw::FixedText<24> m;
   m.dec(INT64_MIN);
   EXPECT_EQ(m.view(), "-9223372036854775808");
 }

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "bus/fixed_text.hpp"
 #include "modbus/drive_register_map.hpp"
-#include "modbus/fixed_text.hpp"
 #include "modbus/modbus_endpoint.hpp"
 #include "modbus/round_stats.hpp"
 
@@ -156,7 +156,7 @@ TEST(ModbusEndpoint, ParsesHostAndPort) {
 
 TEST(FixedText, AppendsAndCuts) {
   FixedText<12> t;
-  t.append("unit ").append_int(-42).append(" ").append_hex(0x2310);
+  t.add("unit ").dec(-42).add(" ").hex(0x2310, 4);
   EXPECT_EQ(t.view(), "unit -42 0x2");
   t.clear();
   EXPECT_TRUE(t.empty());

@@ -7,5 +7,5 @@ add_library(sonoservo_can_io STATIC
   gs_usb_transport.cpp
   candump_log_transport.cpp
   make_transport.cpp)
-target_link_libraries(sonoservo_can_io PUBLIC sonoservo_can
+target_link_libraries(sonoservo_can_io PUBLIC sonoservo_can sonoservo_protocol_io
                       PRIVATE PkgConfig::LIBUSB Threads::Threads sonoservo_flags)

@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "can/candump_format.hpp"
-#include "can/io/errno_text.hpp"
+#include "sonoservo/protocol_io/errno_text.hpp"
 
 namespace sonoservo::can {
 namespace {
@@ -42,7 +42,7 @@ bool CandumpLogTransport::open(std::string& error) {
   }
   file_ = std::fopen(path_.c_str(), "w");
   if (file_ == nullptr) {
-    error = "candump log " + path_ + ": cannot open: " + errno_text(errno);
+    error = "candump log " + path_ + ": cannot open: " + protocol_io::errno_text(errno);
     return false;
   }
   head_ = 0;

@@ -6,11 +6,11 @@
 
 #include "can/candump_format.hpp"
 #include "can/io/candump_log_transport.hpp"
-#include "can/io/errno_text.hpp"
 #include "can/io/gs_usb_transport.hpp"
 #include "can/io/slcan_transport.hpp"
 #include "can/io/socketcan_transport.hpp"
 #include "can/slcan_codec.hpp"
+#include "sonoservo/protocol_io/errno_text.hpp"
 
 namespace sonoservo::can {
 
@@ -64,7 +64,7 @@ std::unique_ptr<CanTransport> with_candump_log(std::unique_ptr<CanTransport> inn
   }
   std::FILE* probe = std::fopen(log_path.c_str(), "w");
   if (probe == nullptr) {
-    error = "candump log " + log_path + ": cannot open: " + errno_text(errno);
+    error = "candump log " + log_path + ": cannot open: " + protocol_io::errno_text(errno);
     return nullptr;
   }
   std::fclose(probe);

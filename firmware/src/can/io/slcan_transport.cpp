@@ -10,7 +10,7 @@
 #include <ctime>
 #include <utility>
 
-#include "can/io/errno_text.hpp"
+#include "sonoservo/protocol_io/errno_text.hpp"
 
 namespace sonoservo::can {
 namespace {
@@ -55,7 +55,7 @@ bool configure_tty(int fd, std::uint32_t baud, std::string& error) {
     ::cfsetospeed(&tio, static_cast<speed_t>(code));
   }
   if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
-    error = "cannot set the tty raw: " + errno_text(errno);
+    error = "cannot set the tty raw: " + protocol_io::errno_text(errno);
     return false;
   }
   (void)::tcflush(fd, TCIOFLUSH);
@@ -102,7 +102,7 @@ bool SlcanTransport::open(std::string& error) {
   decoder_ = slcan::Decoder{};
   fd_ = ::open(tty_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
-    error = name_ + ": cannot open " + tty_ + ": " + errno_text(errno);
+    error = name_ + ": cannot open " + tty_ + ": " + protocol_io::errno_text(errno);
     return false;
   }
   return start(error);
@@ -159,7 +159,7 @@ bool SlcanTransport::command(const char* cmd, bool tolerate_error, std::string& 
       continue;
     }
     if (n < 0 && errno != EAGAIN && errno != EINTR) {
-      error = name_ + ": cannot write '" + cmd + "': " + errno_text(errno);
+      error = name_ + ": cannot write '" + cmd + "': " + protocol_io::errno_text(errno);
       return false;
     }
     const auto left_ms = static_cast<int>((deadline - monotonic_ns()) / 1'000'000);

@@ -13,7 +13,7 @@
 #include <utility>
 
 #include "can/can_error.hpp"
-#include "can/io/errno_text.hpp"
+#include "sonoservo/protocol_io/errno_text.hpp"
 
 namespace sonoservo::can {
 
@@ -74,21 +74,21 @@ bool SocketcanTransport::open_socket(std::string& error) {
   // The interface first (works without kernel CAN support), then the CAN socket.
   const unsigned index = ::if_nametoindex(interface_.c_str());
   if (index == 0) {
-    error = name_ + ": no such CAN interface (" + errno_text(errno) +
+    error = name_ + ": no such CAN interface (" + protocol_io::errno_text(errno) +
             "; see ip -details link show, or for a test bus: ip link add dev " + interface_ +
             " type vcan)";
     return false;
   }
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
-    error = name_ + ": cannot create a CAN socket (" + errno_text(errno) +
+    error = name_ + ": cannot create a CAN socket (" + protocol_io::errno_text(errno) +
             "; is the can-raw module loaded?)";
     return false;
   }
   ifreq ifr{};
   std::memcpy(ifr.ifr_name, interface_.c_str(), interface_.size());
   if (::ioctl(fd_, SIOCGIFINDEX, &ifr) < 0) {
-    error = name_ + ": no such CAN interface (" + errno_text(errno) + ")";
+    error = name_ + ": no such CAN interface (" + protocol_io::errno_text(errno) + ")";
     close();
     return false;
   }
@@ -109,7 +109,7 @@ bool SocketcanTransport::open_socket(std::string& error) {
   }
   const can_err_mask_t err_mask = CAN_ERR_MASK;
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
-    error = name_ + ": cannot receive error frames (" + errno_text(errno) + ")";
+    error = name_ + ": cannot receive error frames (" + protocol_io::errno_text(errno) + ")";
     close();
     return false;
   }
@@ -119,7 +119,7 @@ bool SocketcanTransport::open_socket(std::string& error) {
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifr.ifr_ifindex;
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) {
-    error = name_ + ": cannot bind to " + interface_ + " (" + errno_text(errno) + ")";
+    error = name_ + ": cannot bind to " + interface_ + " (" + protocol_io::errno_text(errno) + ")";
     close();
     return false;
   }

@@ -173,17 +173,17 @@ void ModbusBus::update_faults(std::int64_t /*now_ns*/) {
     if (fault_joint_ == 0xFF) fault_joint_ = joint;
   };
   const auto prefix = [this](std::size_t i) {
-    message_.append("modbus ").append(board_.modbus.device.view()).append(" joint ");
-    message_.append_int(static_cast<std::int64_t>(i)).append(" (unit ");
-    message_.append_int(board_.joints[i].bus_node_id).append("): ");
+    message_.add("modbus ").add(board_.modbus.device.view()).add(" joint ");
+    message_.dec(static_cast<std::int64_t>(i)).add(" (unit ");
+    message_.dec(board_.joints[i].bus_node_id).add("): ");
   };
   if (!fb_.error.empty() || !fb_.connected) {
     fault_bits_ |= bit(protocol::FaultCode::kBusError);
     note(fb_.error_joint == 0xFF ? 0 : fb_.error_joint);
     if (!fb_.error.empty()) {
-      message_.append(fb_.error.view());
+      message_.add(fb_.error.view());
     } else {
-      message_.append("modbus ").append(board_.modbus.device.view()).append(": not connected");
+      message_.add("modbus ").add(board_.modbus.device.view()).add(": not connected");
     }
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -193,7 +193,7 @@ void ModbusBus::update_faults(std::int64_t /*now_ns*/) {
     note(static_cast<std::uint8_t>(i));
     if (message_.empty()) {
       prefix(i);
-      message_.append("drive fault, code ").append_hex(st.fault_code);
+      message_.add("drive fault, code ").hex(st.fault_code, 4);
     }
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -202,9 +202,9 @@ void ModbusBus::update_faults(std::int64_t /*now_ns*/) {
     note(static_cast<std::uint8_t>(i));
     if (message_.empty()) {
       prefix(i);
-      message_.append("no feedback for ").append_int(age_ns_[i] / 1'000'000).append(" ms");
-      message_.append(" (heartbeat ");
-      message_.append_int(board_.watchdogs.drive_heartbeat_ns / 1'000'000).append(" ms)");
+      message_.add("no feedback for ").dec(age_ns_[i] / 1'000'000).add(" ms");
+      message_.add(" (heartbeat ");
+      message_.dec(board_.watchdogs.drive_heartbeat_ns / 1'000'000).add(" ms)");
     }
   }
 }

@@ -31,9 +31,9 @@
 #include <thread>
 
 #include "board/board.hpp"
+#include "bus/fixed_text.hpp"
 #include "bus/joint_bus.hpp"
 #include "modbus/drive_register_map.hpp"
-#include "modbus/fixed_text.hpp"
 #include "modbus/latest_value.hpp"
 
 namespace sonoservo::fw {
@@ -140,7 +140,7 @@ class ModbusBus final : public JointBus {
   std::uint64_t enable_round_ = 0;  ///< enabled() needs a status from a later round
   std::uint32_t fault_bits_ = 0;
   std::uint8_t fault_joint_ = 0xFF;
-  modbus::FixedText<200> message_;
+  FixedText<200> message_;
 
   // Handoffs.
   modbus::LatestValue<modbus::FeedbackSnapshot> feedback_;

@@ -24,9 +24,9 @@ void set_timeout(modbus_t* ctx, std::int64_t ns, bool byte) {
 
 void append_duration(MessageText& m, std::int64_t ns) {
   if (ns % 1'000'000 == 0) {
-    m.append_int(ns / 1'000'000).append(" ms");
+    m.dec(ns / 1'000'000).add(" ms");
   } else {
-    m.append_int(ns / 1000).append(" us");
+    m.dec(ns / 1000).add(" us");
   }
 }
 
@@ -68,7 +68,7 @@ ModbusLink::~ModbusLink() {
 
 void ModbusLink::begin_message(MessageText& m, std::uint8_t unit) const {
   m.clear();
-  m.append("modbus ").append(cfg_.device.view()).append(" unit ").append_int(unit).append(": ");
+  m.add("modbus ").add(cfg_.device.view()).add(" unit ").dec(unit).add(": ");
 }
 
 bool ModbusLink::open(MessageText& error) {
@@ -79,7 +79,7 @@ bool ModbusLink::open(MessageText& error) {
     if (cfg_.transport == ModbusTransport::kTcp) {
       TcpEndpoint ep;
       if (!parse_tcp_endpoint(device, ep)) {
-        error.append("modbus ").append(device).append(": not a TCP \"host:port\"");
+        error.add("modbus ").add(device).add(": not a TCP \"host:port\"");
         return false;
       }
       const std::string host(ep.host);
@@ -90,7 +90,7 @@ bool ModbusLink::open(MessageText& error) {
                             cfg_.stop_bits);
     }
     if (ctx_ == nullptr) {
-      error.append("modbus ").append(device).append(": ").append(modbus_strerror(errno));
+      error.add("modbus ").add(device).add(": ").add(modbus_strerror(errno));
       return false;
     }
     set_timeout(ctx_, cfg_.timeout_ns, false);
@@ -98,8 +98,8 @@ bool ModbusLink::open(MessageText& error) {
   }
   if (modbus_connect(ctx_) != 0) {
     const int err = errno;
-    error.append("modbus ").append(cfg_.device.view()).append(": connect failed: ");
-    error.append(modbus_strerror(err));
+    error.add("modbus ").add(cfg_.device.view()).add(": connect failed: ");
+    error.add(modbus_strerror(err));
     return false;
   }
   open_ = true;
@@ -115,23 +115,23 @@ LinkError ModbusLink::classify(int err, std::uint8_t unit, std::string_view what
                                MessageText& error) {
   const LinkError e = classify_errno(err, last_exception_);
   begin_message(error, unit);
-  error.append(what);
+  error.add(what);
   switch (e) {
     case LinkError::kTimeout:
-      error.append(" timed out after ");
+      error.add(" timed out after ");
       append_duration(error, cfg_.timeout_ns);
       modbus_flush(ctx_);
       break;
     case LinkError::kException:
-      error.append(": exception ").append_int(last_exception_).append(" (");
-      error.append(exception_message(last_exception_)).append(")");
+      error.add(": exception ").dec(last_exception_).add(" (");
+      error.add(exception_message(last_exception_)).add(")");
       break;
     case LinkError::kDisconnect:
-      error.append(": connection lost (").append(modbus_strerror(err)).append(")");
+      error.add(": connection lost (").add(modbus_strerror(err)).add(")");
       break;
     case LinkError::kProtocol:
     case LinkError::kNone:
-      error.append(": invalid answer (").append(modbus_strerror(err)).append(")");
+      error.add(": invalid answer (").add(modbus_strerror(err)).add(")");
       modbus_flush(ctx_);
       break;
   }
@@ -142,7 +142,7 @@ LinkError ModbusLink::write_command(std::uint8_t unit, const CommandRegisters& r
                                     MessageText& error) {
   if (!open_) {
     begin_message(error, unit);
-    error.append("not connected");
+    error.add("not connected");
     return LinkError::kDisconnect;
   }
   modbus_set_slave(ctx_, unit);
@@ -154,7 +154,7 @@ LinkError ModbusLink::write_command(std::uint8_t unit, const CommandRegisters& r
 LinkError ModbusLink::read_status(std::uint8_t unit, StatusRegisters& regs, MessageText& error) {
   if (!open_) {
     begin_message(error, unit);
-    error.append("not connected");
+    error.add("not connected");
     return LinkError::kDisconnect;
   }
   modbus_set_slave(ctx_, unit);

@@ -10,8 +10,8 @@
 #include <string_view>
 
 #include "board/board.hpp"
+#include "bus/fixed_text.hpp"
 #include "modbus/drive_register_map.hpp"
-#include "modbus/fixed_text.hpp"
 
 struct _modbus;  // NOLINT(bugprone-reserved-identifier): libmodbus's own name of modbus_t
 

@@ -30,8 +30,8 @@ void sleep_until_ns(std::int64_t t_ns) {
   }
 }
 
-void append_retry(modbus::FixedText<160>& m, std::int64_t reconnect_ns) {
-  m.append("; reconnecting every ").append_int(reconnect_ns / 1'000'000).append(" ms");
+void append_retry(FixedText<160>& m, std::int64_t reconnect_ns) {
+  m.add("; reconnecting every ").dec(reconnect_ns / 1'000'000).add(" ms");
 }
 
 }  // namespace
@@ -147,9 +147,9 @@ void ModbusBus::worker_round(modbus::FeedbackSnapshot& fb, const modbus::Command
     w_->link.close();
     fb.connected = false;
     w_->next_connect_ns = modbus_monotonic_ns() + board_.modbus.reconnect_ns;
-    fb.error.append("; no drive answers, reconnecting every ")
-        .append_int(board_.modbus.reconnect_ns / 1'000'000)
-        .append(" ms");
+    fb.error.add("; no drive answers, reconnecting every ")
+        .dec(board_.modbus.reconnect_ns / 1'000'000)
+        .add(" ms");
   }
 }
 
