@@ -29,9 +29,12 @@ TEST(ModbusBusFaults, SilentUnitTimesOutWithAClearMessageAndRecovers) {
   // Within the response timeout plus a round (generous bound for a loaded machine).
   EXPECT_LT(dt, 20'000'000 + 400'000'000);
   const std::string msg(rig.bus->fault_message());
+  // Whichever request of the round was in flight when the unit fell silent times out: the
+  // write of the command block or the read of the status block.
   EXPECT_TRUE(contains(msg, "modbus " + rig.device +
-                                " unit 2: write of registers 0..6 timed "
-                                "out after 20 ms"))
+                                " unit 2: write of registers 0..6 timed out after 20 ms") ||
+              contains(msg, "modbus " + rig.device +
+                                " unit 2: read of registers 16..22 timed out after 20 ms"))
       << msg;
   EXPECT_EQ(rig.bus->fault_joint(), 1);
   EXPECT_GE(rig.bus->counters().timeouts, 1U);
