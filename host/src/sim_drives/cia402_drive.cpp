@@ -331,7 +331,11 @@ void Cia402Drive::on_controlword(std::int64_t now_ns, FrameList& out) {
 
 void Cia402Drive::on_target(std::int64_t now_ns) {
   if (mode_display_ != op_mode::kCsp) return;
-  seg_start_ = q_cmd_;
+  // Linear interpolation from the previous target to this one, as a drive's CSP interpolator
+  // does. Starting from the interpolated setpoint instead (q_cmd_) would make each segment a
+  // low-pass step whose lag depends on where the plant's 1 ms grid falls between SYNCs: a
+  // grid just after the SYNC gives tens of ms of lag and a following-error fault.
+  seg_start_ = seg_end_;
   seg_end_ = q_of_counts(od_.get_signed(0x607A));
   seg_t0_ns_ = now_ns;
 }
@@ -342,7 +346,9 @@ void Cia402Drive::enter(Cia402State s, std::int64_t now_ns) {
       q_cmd_ = seg_start_ = seg_end_ = q_meas_;
       seg_t0_ns_ = now_ns;
     }
-    if (s == Cia402State::kQuickStopActive) q_cmd_ = q_meas_;  // stop where it is
+    if (s == Cia402State::kQuickStopActive) {
+      q_cmd_ = seg_start_ = seg_end_ = q_meas_;  // stop where it is
+    }
   }
   state_ = s;
 }

@@ -3,7 +3,10 @@
 // modes csp/csv/cst and homing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "drive_rig.hpp"
 #include "sim_drives/fault_command.hpp"
@@ -310,6 +313,43 @@ TEST(Cia402Drive, GenericPdoMappingDrivesTheJointInCsp) {
   // A short RPDO is not processed: EMCY 8210h.
   rig.send(frame(0x201, {8, 0x0F}));
   EXPECT_EQ(count_id(rig.sync(), 0x081), 1);
+}
+
+// The drive's plant runs on its own 1 ms grid; the master's SYNC falls anywhere between two
+// grid points. Whatever the phase, CSP tracking of a ramp lags by the interpolation period and
+// the plant's own small lag, never by tens of periods.
+TEST(Cia402Drive, CspTrackingLagDoesNotDependOnTheSyncPhase) {
+  constexpr int kCountsPerCycle = 20;
+  std::vector<double> lags;
+  for (const std::int64_t phase_ns : {20'000, 250'000, 500'000, 750'000, 980'000}) {
+    Rig rig;
+    remap(rig);
+    rig.nmt(NmtCommand::kStart, 0);
+    for (const std::uint16_t cw : {0x06, 0x07, 0x0F}) {
+      rig.send(rpdo(op_mode::kCsp, cw, 0));
+      rig.run_ms(1);
+      rig.sync();
+    }
+    ASSERT_EQ(rig.net->by_node(1)->state(), S::kOperationEnabled);
+    const std::int64_t t0 = rig.now;
+    std::int32_t target = 0;
+    for (int k = 1; k <= 300; ++k) {
+      rig.now = t0 + k * 1'000'000 + phase_ns;
+      target = k * kCountsPerCycle;
+      rig.send(rpdo(op_mode::kCsp, 0x0F, target));
+      rig.sync();
+    }
+    const double cpj = counts_per_ju(rig.net->drive(0).config());
+    const double lag_counts = target - rig.net->plant().true_position(0) * cpj;
+    std::printf("SYNC phase %lld us: lag %.1f counts\n", static_cast<long long>(phase_ns / 1000),
+                lag_counts);
+    lags.push_back(lag_counts);
+  }
+  const auto [lo, hi] = std::minmax_element(lags.begin(), lags.end());
+  EXPECT_GT(*lo, 0.0);  // the plant trails the target
+  // The interpolation period, up to one period of sampling phase, the plant's own lag.
+  EXPECT_LT(*hi, 4.0 * kCountsPerCycle);
+  EXPECT_LT(*hi - *lo, 1.5 * kCountsPerCycle);  // the phase moves it by one period at most
 }
 
 TEST(Cia402Drive, DisabledDriveDoesNotMove) {
