@@ -13,7 +13,13 @@ add_library(sonoservo_host STATIC
   src/cli/accuracy_report.cpp
   src/cli/track_accuracy.cpp
   src/cli/track_file.cpp
-  src/cli/sim_drives.cpp)
+  src/cli/sim_drives.cpp
+  src/cli/calib_io.cpp
+  src/cli/calib_output.cpp
+  src/cli/calib_cmd.cpp
+  src/cli/calib_points_cmd.cpp
+  src/cli/calib_handeye_cmd.cpp
+  src/cli/calib_us_cmd.cpp)
 target_include_directories(sonoservo_host PUBLIC src)
 # Threads: `track accuracy --jobs`.
 find_package(Threads REQUIRED)
@@ -26,12 +32,16 @@ add_executable(sonoservo src/main.cpp)
 target_link_libraries(sonoservo PRIVATE sonoservo_host CLI11::CLI11 sonoservo_flags)
 
 # Host modules with their own CMakeLists (volume I/O, ...).
-foreach(module volume tracking sim_us detect sim_drives sim_modbus)
+foreach(module volume tracking sim_us detect sim_drives sim_modbus calib)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(src/${module})
   endif()
 endforeach()
+
+# `calib`: the calibration math (src/calib/); its subcommands register with CLI11 and read the
+# chain-error YAML with yaml-cpp.
+target_link_libraries(sonoservo_host PRIVATE sonoservo_calib CLI11::CLI11 yaml-cpp)
 
 # `sim drives`: the CANopen simulator (src/sim_drives/) and, where it builds, the Modbus one.
 target_link_libraries(sonoservo_host PRIVATE sonoservo_sim_drives_io)

@@ -84,7 +84,7 @@ foreach(module motion kinematics board telemetry inputs can canopen modbus)
 endforeach()
 
 # Host modules, each with its own test executable.
-foreach(module volume tracking sim_us detect sim_drives sim_modbus)
+foreach(module volume tracking sim_us detect sim_drives sim_modbus calib)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/host/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(host/${module})
@@ -175,4 +175,18 @@ if(benchmark_FOUND)
   set_tests_properties(bench.can_smoke PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
   add_test(NAME bench.tracking_smoke COMMAND bench_tracking --smoke)
   set_tests_properties(bench.tracking_smoke PROPERTIES TIMEOUT 120)
+endif()
+
+# `sonoservo calib` (host/src/cli/calib_*): file handling and each subcommand end to end on
+# synthetic files; the PLUS samples where ../shared is present.
+if(TARGET sonoservo_calib)
+  sonoservo_test(test_calib_cli host/cli/test_calib_io.cpp host/cli/test_calib_commands.cpp)
+  target_link_libraries(test_calib_cli PRIVATE sonoservo_host sonoservo_calib)
+  target_compile_definitions(test_calib_cli PRIVATE
+    SONOSERVO_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  # The accuracy table of docs/calibration.md; the suite runs it with the targets required.
+  add_executable(calib_accuracy bench/calib_accuracy.cpp)
+  target_link_libraries(calib_accuracy PRIVATE sonoservo_calib sonoservo_test_flags)
+  add_test(NAME calib.accuracy_targets COMMAND calib_accuracy --trials 200 --require-targets)
+  set_tests_properties(calib.accuracy_targets PROPERTIES TIMEOUT 300)
 endif()

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "cli/calib_cmd.hpp"
 #include "cli/demo.hpp"
 #include "cli/keygen.hpp"
 #include "cli/sim_drives.hpp"
@@ -221,6 +222,9 @@ int run(int argc, char** argv) {
       ->delimiter(',');
   tfl->add_flag("--quiet", file_opt.quiet, "no summary line on stderr");
 
+  sonoservo::host::CalibOptions calib_opt;
+  auto* calib = sonoservo::host::add_calib_command(app, calib_opt);
+
   // Like CLI11_PARSE, but every bad command line exits 2 (the project's "bad option" code;
   // CLI11's own codes are 100+), --help and --version 0.
   try {
@@ -239,6 +243,7 @@ int run(int argc, char** argv) {
   if (drv->parsed()) return sonoservo::host::run_sim_drives(drv_opt);
   if (acc->parsed()) return sonoservo::host::run_track_accuracy(acc_opt);
   if (tfl->parsed()) return sonoservo::host::run_track_file(file_opt);
+  if (calib->parsed()) return sonoservo::host::run_calib(calib_opt);
   return 2;
 }
 }  // namespace
