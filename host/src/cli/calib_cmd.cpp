@@ -65,6 +65,12 @@ CLI::App* add_calib_command(CLI::App& app, CalibOptions& o) {
       ->delimiter(',')
       ->expected(2);
   us->add_option("--outlier-mm", o.outlier_mm, "drop observations beyond this residual [mm]");
+  us->add_option("--evaluate", o.evaluate,
+                 "held-out CSV of one fixed target seen from several probe poses: u_px, v_px, "
+                 "T_reference_probe (12 numbers): precision and accuracy as report 001 §3.5.3");
+  us->add_option("--truth", o.truth, "the evaluation target's true position x,y,z [mm]")
+      ->delimiter(',')
+      ->expected(3);
   add_outputs(us, o, "Image", "Probe");
 
   auto* mock = calib->add_subcommand(

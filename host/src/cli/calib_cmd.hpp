@@ -24,16 +24,18 @@ struct CalibOptions {
   std::string from;
   std::string to;
   // Inputs.
-  std::string poses;    ///< pivot: pose series (CSV or SEQUENCE:FromToTo)
-  std::string moving;   ///< register: points in the moving frame
-  std::string fixed;    ///< register: the same points in the fixed frame
-  std::string robot;    ///< hand-eye / marker: robot poses
-  std::string tracker;  ///< hand-eye: tracker (camera) poses; marker: marker poses in the image
-  std::string data;     ///< us-pointer: observations
-  std::string points;   ///< mock-probe: origin, +x and +y points
-  std::string lines;    ///< port: shaft lines
-  std::string profile;  ///< ept: position and energy
-  std::string chain;    ///< chain-error: chain description YAML
+  std::string poses;     ///< pivot: pose series (CSV or SEQUENCE:FromToTo)
+  std::string moving;    ///< register: points in the moving frame
+  std::string fixed;     ///< register: the same points in the fixed frame
+  std::string robot;     ///< hand-eye / marker: robot poses
+  std::string tracker;   ///< hand-eye: tracker (camera) poses; marker: marker poses in the image
+  std::string data;      ///< us-pointer: observations
+  std::string evaluate;  ///< us-pointer: held-out observations of one fixed target
+  std::vector<double> truth;  ///< us-pointer: that target's true position x,y,z [mm]
+  std::string points;         ///< mock-probe: origin, +x and +y points
+  std::string lines;          ///< port: shaft lines
+  std::string profile;        ///< ept: position and energy
+  std::string chain;          ///< chain-error: chain description YAML
   // Parameters.
   double outlier_mm = 0.0;
   double fle_mm = 0.0;              ///< register: FLE RMS for the predicted TRE

@@ -59,6 +59,15 @@ int run_calib_hand_eye(const CalibOptions& opt) {
   out.value("axis_spread_deg", r.axis_spread_deg, "deg");
   out.value("rotation_residual_rms_deg", r.rotation_residual_deg, "deg");
   out.value("translation_residual_rms_mm", r.translation_residual_mm, "mm");
+  // Repeatability as report 001 §3.6.3 gives it: the fixed target predicted from every pose.
+  const calib::HandEyeSpread spread = calib::hand_eye_spread(r.x, robot, tracker);
+  if (spread.ok) {
+    out.value("target_spread_mean_mm", spread.position_mean_mm, "mm");
+    out.value("target_spread_rms_mm", spread.position_rms_mm, "mm");
+    out.value("target_spread_max_mm", spread.position_max_mm, "mm");
+    out.vector("target_spread_sd_mm", spread.position_std_mm, "mm");
+    out.value("target_rotation_spread_rms_deg", spread.rotation_rms_deg, "deg");
+  }
   return out.finish(opt);
 }
 

@@ -86,13 +86,20 @@ bool read_csv(const std::string& path, const std::vector<std::size_t>& allowed,
     error = path + ": cannot open: " + protocol_io::errno_text(errno);
     return false;
   }
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::size_t>(std::max<std::streamoff>(in.tellg(), 0));
+  in.seekg(0, std::ios::beg);
+  Progress progress("reading " + path, size, 4U << 20U);  // bytes; files of 4 MiB and more
   std::string text;
   std::size_t line_no = 0;
   std::size_t width = 0;
+  std::size_t bytes = 0;
   std::vector<double> values;
   bool seen_content = false;
   while (std::getline(in, text)) {
     ++line_no;
+    bytes += text.size() + 1;
+    if ((line_no & 4095U) == 0) progress.update(bytes);
     if (const std::size_t hash = text.find('#'); hash != std::string::npos) text.resize(hash);
     if (std::all_of(text.begin(), text.end(), [](char c) { return is_separator(c); })) continue;
     std::string bad;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,17 @@ namespace {
 
 std::string name_or(const std::string& name, const char* fallback) {
   return name.empty() ? std::string(fallback) : name;
+}
+
+// The 12 numbers from `first` on: the top 3x4 of a pose, row by row.
+Eigen::Isometry3d pose_from_row(const std::vector<double>& v, std::size_t first) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 4; ++j) {
+      t(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v[first + 4 * i + j];
+    }
+  }
+  return t;
 }
 
 std::string at(const std::string& file, const YAML::Node& n) {
@@ -127,12 +139,7 @@ int run_calib_us_pointer(const CalibOptions& opt) {
   for (const calib_io::CsvRow& row : rows) {
     pixels.emplace_back(row.values[0], row.values[1]);
     tips.emplace_back(row.values[2], row.values[3], row.values[4]);
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 4; ++j)
-        t(i, j) = row.values[5 + 4 * static_cast<std::size_t>(i) + static_cast<std::size_t>(j)];
-    }
-    ref_marker.push_back(t);
+    ref_marker.push_back(pose_from_row(row.values, 5));
   }
   calib::UsPointerOptions uo;
   uo.c_medium_m_s = opt.c_medium_m_s;
@@ -157,6 +164,30 @@ int run_calib_us_pointer(const CalibOptions& opt) {
   out.value("rotation_sd_deg", r.rotation_sd_deg, "deg");
   out.value("translation_sd_mm", r.translation_sd_mm, "mm");
   out.stats("reprojection", r.residuals_mm);
+  if (!opt.evaluate.empty()) {
+    std::vector<calib_io::CsvRow> eval_rows;
+    if (!calib_io::read_csv(opt.evaluate, {14}, eval_rows, err)) return calib_fail(cmd, err);
+    std::vector<Eigen::Isometry3d> poses;
+    std::vector<Eigen::Vector3d> px;
+    for (const calib_io::CsvRow& row : eval_rows) {
+      px.emplace_back(row.values[0], row.values[1], 0.0);
+      poses.push_back(pose_from_row(row.values, 2));
+    }
+    std::optional<Eigen::Vector3d> truth;
+    if (opt.truth.size() == 3) truth = Eigen::Vector3d(opt.truth[0], opt.truth[1], opt.truth[2]);
+    const calib::UsPointerAccuracy a = calib::evaluate_us_calibration(r, poses, px, truth);
+    if (!a.ok) return calib_fail(cmd, opt.evaluate + ": " + a.error);
+    out.value("evaluation_points", static_cast<double>(px.size()));
+    out.vector("evaluation_centroid_mm", a.centroid_ref_mm, "mm");
+    out.vector("precision_sd_mm", a.sd_axes_mm, "mm");
+    out.value("precision_mean_mm", a.precision_mean_mm, "mm");
+    out.value("precision_rms_mm", a.precision_rms_mm, "mm");
+    if (a.has_truth) {
+      out.vector("accuracy_mean_error_mm", a.mean_error_mm, "mm");
+      out.value("accuracy_mm", a.accuracy_mm, "mm");
+      out.value("accuracy_rms_mm", a.accuracy_rms_mm, "mm");
+    }
+  }
   return out.finish(opt);
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -196,6 +197,11 @@ TEST_F(CalibCommands, HandEyeFromTimestampedFiles) {
     const calib::FrameLookup l = read_result(o.out).lookup("Gripper", "Camera");
     ASSERT_TRUE(l.ok) << l.error;
     EXPECT_TRUE(l.to_from.isApprox(x, 1e-5)) << method;
+    // The repeatability of §3.6.3: noise-free data predicts one target pose from every pose.
+    const std::string yaml = slurp(o.out);
+    const std::size_t at = yaml.find("target_spread_rms_mm: ");
+    ASSERT_NE(at, std::string::npos) << yaml;
+    EXPECT_LT(std::stod(yaml.substr(at + 22)), 1e-3) << method;
   }
   o.method = "nonsense";
   EXPECT_EQ(run(o, "hand-eye"), 2);
@@ -230,12 +236,37 @@ TEST_F(CalibCommands, UsPointerWithSixtyPointsIsUnderOneMillimetre) {
     row += pose.substr(pose.find(','));
     csv += row + "\n";
   }
+  // Held-out evaluation (report 001 §3.5.3): one fixed target P seen from 8 probe poses that
+  // keep it in the image plane (rotations about the image normal, in-plane shifts).
+  const Iso3 rm0 = random_pose(rng, 0.5, 200.0);
+  const Eigen::Vector3d q(5.0, 30.0, 0.0);  // P in the image [mm]
+  const Eigen::Vector3d target = rm0 * (marker_image * q);
+  std::string eval;
+  for (int k = 0; k < 8; ++k) {
+    const Iso3 g = calib::make_iso(calib::exp_so3(Eigen::Vector3d(0, 0, 0.05 * (k - 4))),
+                                   Eigen::Vector3d(2.0 * (k - 4), 1.5 * (k % 3), 0.0));
+    const Iso3 rmk = rm0 * marker_image * g * marker_image.inverse();
+    const Eigen::Vector3d qk = g.inverse() * q;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6f,%.6f", qk.x() / sx + px(rng), qk.y() / sy + px(rng));
+    const std::string pose = pose_row(0.0, rmk);
+    eval += std::string(buf) + pose.substr(pose.find(',')) + "\n";
+  }
   CalibOptions o;
   o.data = write("us.csv", csv);
   o.out = path("us.yaml");
   o.plus_xml = path("us.xml");
+  o.evaluate = write("eval.csv", eval);
+  o.truth = {target.x(), target.y(), target.z()};
   ASSERT_EQ(run(o, "us-pointer"), 0) << err_text;
   const std::string yaml = slurp(o.out);
+  for (const char* key : {"precision_rms_mm: ", "accuracy_mm: "}) {
+    const std::size_t k = yaml.find(key);
+    ASSERT_NE(k, std::string::npos) << key << yaml;
+    const double v = std::stod(yaml.substr(k + std::strlen(key)));
+    std::printf("us-pointer evaluation: %s%.3f\n", key, v);
+    EXPECT_LT(v, 1.0) << key;
+  }
   const std::size_t at = yaml.find("reprojection_rms: ");
   ASSERT_NE(at, std::string::npos) << yaml;
   const double rms = std::stod(yaml.substr(at + 18));
