@@ -3,7 +3,7 @@
 # EPT peak, ultrasound pointer and mock-probe calibration, hand-eye AX=XB and AX=YB, the chain
 # error budget. Eigen (and yaml-cpp / tinyxml2 for the text forms); no OS headers.
 # One library per group so the groups build and test on their own.
-add_library(sonoservo_calib_rigid STATIC rigid.cpp)
+add_library(sonoservo_calib_rigid STATIC rigid.cpp text.cpp)
 # Users include "calib/registration.hpp".
 target_include_directories(sonoservo_calib_rigid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(sonoservo_calib_rigid PUBLIC Eigen3::Eigen PRIVATE sonoservo_flags)

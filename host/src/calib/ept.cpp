@@ -1,26 +1,14 @@
 #include "calib/ept.hpp"
+#include "calib/text.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 
 namespace sonoservo::host::calib {
 
-namespace {
-
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buf[320];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 PeakResult find_peak(std::span<const double> position_mm, std::span<const double> value,
                      PeakFit fit, std::size_t half_window) {
@@ -28,23 +16,23 @@ PeakResult find_peak(std::span<const double> position_mm, std::span<const double
   res.fit = fit;
   const std::size_t n = position_mm.size();
   if (n != value.size()) {
-    res.error = format("ept: %zu positions but %zu values; they must be paired", n, value.size());
+    res.error = sentence("ept: %zu positions but %zu values; they must be paired", n, value.size());
     return res;
   }
   if (n < 3) {
-    res.error = format("ept: %zu samples given, at least 3 needed", n);
+    res.error = sentence("ept: %zu samples given, at least 3 needed", n);
     return res;
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(position_mm[i]) || !std::isfinite(value[i])) {
-      res.error = format("ept: sample %zu has a non-finite position or value", i);
+      res.error = sentence("ept: sample %zu has a non-finite position or value", i);
       return res;
     }
   }
   const double dir = position_mm[1] > position_mm[0] ? 1.0 : -1.0;
   for (std::size_t i = 1; i < n; ++i) {
     if (!(dir * (position_mm[i] - position_mm[i - 1]) > 0.0)) {
-      res.error = format(
+      res.error = sentence(
           "ept: the positions are not strictly monotonic (sample %zu at %.3f mm "
           "after %.3f mm); sort the scan and merge repeated positions",
           i, position_mm[i], position_mm[i - 1]);
@@ -54,7 +42,7 @@ PeakResult find_peak(std::span<const double> position_mm, std::span<const double
   if (fit == PeakFit::kGaussian) {
     for (std::size_t i = 0; i < n; ++i) {
       if (!(value[i] > 0.0)) {
-        res.error = format(
+        res.error = sentence(
             "ept: the Gaussian fit needs values > 0, sample %zu is %g; use the "
             "parabolic fit or remove the baseline offset",
             i, value[i]);
@@ -66,8 +54,8 @@ PeakResult find_peak(std::span<const double> position_mm, std::span<const double
   const auto imax = static_cast<std::size_t>(max_it - value.begin());
   res.sample_index = imax;
   if (imax == 0 || imax == n - 1) {
-    res.error = format("ept: the peak is at the edge of the scan (z = %.1f mm): extend the scan",
-                       position_mm[imax]);
+    res.error = sentence("ept: the peak is at the edge of the scan (z = %.1f mm): extend the scan",
+                         position_mm[imax]);
     return res;
   }
 
@@ -96,7 +84,7 @@ PeakResult find_peak(std::span<const double> position_mm, std::span<const double
   }
   const double u_peak = -c(1) / (2.0 * c(2));
   if (!(u_peak >= u_lo && u_peak <= u_hi)) {
-    res.error = format(
+    res.error = sentence(
         "ept: the fitted peak (z = %.2f mm) falls outside the fit window; use "
         "a smaller window",
         position_mm[imax] + u_peak);

@@ -1,4 +1,5 @@
 #include "calib/frame_graph.hpp"
+#include "calib/text.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -12,13 +13,6 @@
 namespace sonoservo::host::calib {
 
 namespace {
-
-// v with `digits` significant digits, for messages.
-std::string fmt(int digits, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 std::string edge_name(const Transform& t) {
   return t.from + "->" + t.to;
@@ -133,19 +127,19 @@ bool check_rigid(const Eigen::Matrix4d& m, std::string& why, double tolerance) {
   }
   const Eigen::RowVector4d last = m.row(3);
   if ((last - Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)).cwiseAbs().maxCoeff() > tolerance) {
-    why = "the last row is (" + fmt(6, last(0)) + " " + fmt(6, last(1)) + " " + fmt(6, last(2)) +
-          " " + fmt(6, last(3)) + "), expected (0 0 0 1)";
+    why = "the last row is (" + sig_digits(6, last(0)) + " " + sig_digits(6, last(1)) + " " +
+          sig_digits(6, last(2)) + " " + sig_digits(6, last(3)) + "), expected (0 0 0 1)";
     return false;
   }
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
   const double dev = (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   if (dev > tolerance) {
-    why = "the rotation part is not orthonormal (|R^T R - I| = " + fmt(2, dev) + ")";
+    why = "the rotation part is not orthonormal (|R^T R - I| = " + sig_digits(2, dev) + ")";
     return false;
   }
   const double det = r.determinant();
   if (det < 0.0) {
-    why = "the rotation part is a reflection (det = " + fmt(3, det) + ")";
+    why = "the rotation part is a reflection (det = " + sig_digits(3, det) + ")";
     return false;
   }
   return true;
@@ -194,7 +188,7 @@ bool FrameGraph::set(Transform t, std::string& error) {
   }
   if (!std::isnan(t.error_mm) && !(t.error_mm >= 0.0 && std::isfinite(t.error_mm))) {
     error = "transform " + edge_name(t) + ": error_mm must be >= 0 mm or unknown (got " +
-            fmt(6, t.error_mm) + ")";
+            sig_digits(6, t.error_mm) + ")";
     return false;
   }
   frames_.insert(t.from);

@@ -1,4 +1,5 @@
 #include "calib/frame_yaml.hpp"
+#include "calib/text.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -35,13 +36,6 @@ struct Reader {
     return false;
   }
 };
-
-// v with `digits` significant digits, for messages.
-std::string fmt(int digits, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 const char* kind(const YAML::Node& n) {
   switch (n.Type()) {
@@ -171,7 +165,7 @@ bool read_transform(Reader& rd, const YAML::Node& item, Transform& t) {
     const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
     const double norm = quat.norm();
     if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
-      return rd.fail(*rotation, "rotation: |q| = " + fmt(6, norm) +
+      return rd.fail(*rotation, "rotation: |q| = " + sig_digits(6, norm) +
                                     ", expected a unit quaternion [w, x, y, z]");
     }
     m.topLeftCorner<3, 3>() = quat.normalized().toRotationMatrix();

@@ -1,11 +1,10 @@
 #include "calib/pivot.hpp"
+#include "calib/text.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 
 namespace sonoservo::host::calib {
 
@@ -19,15 +18,6 @@ constexpr double kMinSchurEigen = 1e-3;  // of I - MᵀM: below it the tip is un
 constexpr double kChi3Median = 1.5382;   // median of a 3-D standard Gaussian's norm
 constexpr double kMinScaleMm = 1e-6;     // floor of the robust scale (noise-free data)
 constexpr double kConvergedMm = 1e-4;    // IRLS stops once the solution moves less
-
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buf[320];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 // Twice the largest angle [deg] of a pose from the chordal mean rotation (the projection of
 // the mean matrix onto SO(3)): the largest pairwise angle for a symmetric sweep, O(n).
@@ -110,7 +100,7 @@ PivotResult calibrate_pivot(std::span<const Iso3> tracker_stylus, const PivotOpt
   PivotResult res;
   const std::size_t n = tracker_stylus.size();
   if (n < 4) {
-    res.error = format(
+    res.error = sentence(
         "pivot: %zu poses given, at least 4 needed (record a few hundred while "
         "rotating the stylus about the pivot)",
         n);
@@ -118,13 +108,13 @@ PivotResult calibrate_pivot(std::span<const Iso3> tracker_stylus, const PivotOpt
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!tracker_stylus[i].matrix().allFinite()) {
-      res.error = format("pivot: pose %zu has a non-finite value", i);
+      res.error = sentence("pivot: pose %zu has a non-finite value", i);
       return res;
     }
   }
   res.rotation_spread_deg = rotation_spread_deg(tracker_stylus);
   if (!(res.rotation_spread_deg >= options.min_spread_deg)) {
-    res.error = format(
+    res.error = sentence(
         "pivot: the stylus barely rotates (%.1f deg spread); rotate it over at "
         "least %.0f deg about the pivot, about two different axes",
         res.rotation_spread_deg, 2.0 * options.min_spread_deg);
@@ -133,7 +123,7 @@ PivotResult calibrate_pivot(std::span<const Iso3> tracker_stylus, const PivotOpt
   std::vector<double> w(n, 1.0);
   const auto [info, free_dir] = tip_information(tracker_stylus, w);
   if (info < kMinSchurEigen) {
-    res.error = format(
+    res.error = sentence(
         "pivot: the stylus rotates about a single axis only, so the tip is not "
         "determined along (%.2f, %.2f, %.2f) in the stylus frame; also tilt it "
         "about a second axis",

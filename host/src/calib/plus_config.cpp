@@ -1,4 +1,5 @@
 #include "calib/plus_config.hpp"
+#include "calib/text.hpp"
 
 #include <tinyxml2.h>
 
@@ -11,13 +12,6 @@
 namespace sonoservo::host::calib {
 
 namespace {
-
-// v with `digits` significant digits, for messages.
-std::string fmt(int digits, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -92,8 +86,8 @@ bool decompose(const Eigen::Matrix4d& m, Iso3& rigid, Eigen::Vector3d& scale, bo
   }
   const Eigen::RowVector4d last = m.row(3);
   if ((last - Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)).cwiseAbs().maxCoeff() > kPlusRigidTolerance) {
-    why = "Matrix: the last row is (" + fmt(6, last(0)) + " " + fmt(6, last(1)) + " " +
-          fmt(6, last(2)) + " " + fmt(6, last(3)) + "), expected (0 0 0 1)";
+    why = "Matrix: the last row is (" + sig_digits(6, last(0)) + " " + sig_digits(6, last(1)) +
+          " " + sig_digits(6, last(2)) + " " + sig_digits(6, last(3)) + "), expected (0 0 0 1)";
     return false;
   }
   const Eigen::Matrix3d a = m.topLeftCorner<3, 3>();
@@ -112,12 +106,12 @@ bool decompose(const Eigen::Matrix4d& m, Iso3& rigid, Eigen::Vector3d& scale, bo
   const double dev = (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   is_scaled = (scale - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > kPlusRigidTolerance;
   if (dev > kPlusRigidTolerance) {
-    why = is_scaled
-              ? "Matrix: the 3x3 part is neither a rotation nor a rotation times a scale "
-                "(after removing the column scale (" +
-                    fmt(6, scale.x()) + ", " + fmt(6, scale.y()) + ", " + fmt(6, scale.z()) +
-                    "), |R^T R - I| = " + fmt(2, dev) + ")"
-              : "Matrix: the rotation part is not orthonormal (|R^T R - I| = " + fmt(2, dev) + ")";
+    why = is_scaled ? "Matrix: the 3x3 part is neither a rotation nor a rotation times a scale "
+                      "(after removing the column scale (" +
+                          sig_digits(6, scale.x()) + ", " + sig_digits(6, scale.y()) + ", " +
+                          sig_digits(6, scale.z()) + "), |R^T R - I| = " + sig_digits(2, dev) + ")"
+                    : "Matrix: the rotation part is not orthonormal (|R^T R - I| = " +
+                          sig_digits(2, dev) + ")";
     return false;
   }
   rigid = make_iso(nearest_rotation(r), m.topRightCorner<3, 1>());
@@ -316,8 +310,9 @@ bool from_plus_xml(std::string_view xml, std::string_view file_name, FrameGraph&
     }
     if (rt.is_scaled || rt.scale.z() < 0.0) {
       if (scaled == nullptr) {
-        error = what + "the matrix is not rigid, it carries a scale (" + fmt(6, rt.scale.x()) +
-                ", " + fmt(6, rt.scale.y()) + ", " + fmt(6, rt.scale.z()) +
+        error = what + "the matrix is not rigid, it carries a scale (" +
+                sig_digits(6, rt.scale.x()) + ", " + sig_digits(6, rt.scale.y()) + ", " +
+                sig_digits(6, rt.scale.z()) +
                 ") (e.g. mm/pixel of an image-to-probe calibration); the caller must accept "
                 "scaled transforms to read it";
         return false;

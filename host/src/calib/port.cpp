@@ -1,11 +1,10 @@
 #include "calib/port.hpp"
+#include "calib/text.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <limits>
 
 namespace sonoservo::host::calib {
@@ -17,15 +16,6 @@ constexpr double kPi = 3.14159265358979323846;
 // smallest eigenvalue of (P_1 + P_2) / 2 is sin²(θ/2); the same quantity gives an equivalent
 // pivoting angle for any set.
 constexpr double kMinPivotDeg = 1.0;
-
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buf[320];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 bool valid(const Line3& line) {
   return line.point_mm.allFinite() && line.direction.allFinite() && line.direction.norm() > 1e-12;
@@ -73,7 +63,7 @@ PortResult PortEstimator::estimate() const {
   PortResult res;
   res.max_distance_mm = std::numeric_limits<double>::quiet_NaN();
   if (count_ < 2 || !(sum_w_ > 0.0)) {
-    res.error = format(
+    res.error = sentence(
         "port: %zu shaft line(s) with weight, at least 2 needed; record the "
         "shaft while it pivots through the port",
         sum_w_ > 0.0 ? count_ : std::size_t{0});
@@ -83,7 +73,7 @@ PortResult PortEstimator::estimate() const {
   const double lambda_min = std::max(es.eigenvalues()(0), 0.0);
   const double pivot_deg = 2.0 * std::asin(std::min(std::sqrt(lambda_min), 1.0)) * 180.0 / kPi;
   if (pivot_deg < kMinPivotDeg) {
-    res.error = format(
+    res.error = sentence(
         "port: the shaft lines are (nearly) parallel (about %.2f deg of "
         "pivoting); the shaft must pivot through the port: tilt it by at least "
         "%.0f deg, better 10 or more",
@@ -108,7 +98,7 @@ PortResult estimate_port(std::span<const Line3> lines) {
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (!valid(lines[i])) {
       PortResult res;
-      res.error = format("port: line %zu has a zero or non-finite direction or point", i);
+      res.error = sentence("port: line %zu has a zero or non-finite direction or point", i);
       return res;
     }
     est.add(lines[i]);

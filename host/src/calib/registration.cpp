@@ -1,11 +1,10 @@
 #include "calib/registration.hpp"
+#include "calib/text.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <limits>
 
 namespace sonoservo::host::calib {
@@ -15,15 +14,6 @@ namespace {
 constexpr double kCollinearRatio = 1e-3;  // 2nd / 1st singular value of the centred set
 constexpr double kCoincidentMm = 1e-9;    // RMS spread below which the points coincide
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buf[256];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 // Why the points picked by idx cannot be registered ("" when they can): they all coincide, or
 // they are collinear (second singular value of the centred set tiny against the first).
@@ -45,7 +35,7 @@ std::string shape_problem(std::span<const Eigen::Vector3d> pts, const std::vecto
   }
   if (s2 / s1 < kCollinearRatio) {
     return std::string("registration: the ") + which +
-           format(
+           sentence(
                " points are collinear (2nd/1st singular value %.2g < %.0e); use at least 3 "
                "fiducials that are not on one line",
                s2 / s1, kCollinearRatio);
@@ -99,14 +89,14 @@ RegistrationResult register_points(std::span<const Eigen::Vector3d> moving,
   const std::size_t n = moving.size();
   const std::size_t min_points = std::max<std::size_t>(options.min_points, 3);
   if (n != fixed.size()) {
-    res.error = format(
+    res.error = sentence(
         "registration: %zu moving points but %zu fixed points; the two sets "
         "must be paired one to one",
         n, fixed.size());
     return res;
   }
   if (n < min_points) {
-    res.error = format("registration: %zu point pairs given, at least %zu needed", n, min_points);
+    res.error = sentence("registration: %zu point pairs given, at least %zu needed", n, min_points);
     return res;
   }
   if (!std::isfinite(options.outlier_threshold_mm) || options.outlier_threshold_mm < 0.0) {
@@ -115,7 +105,7 @@ RegistrationResult register_points(std::span<const Eigen::Vector3d> moving,
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!moving[i].allFinite() || !fixed[i].allFinite()) {
-      res.error = format("registration: point pair %zu has a non-finite coordinate", i);
+      res.error = sentence("registration: point pair %zu has a non-finite coordinate", i);
       return res;
     }
   }

@@ -1,12 +1,11 @@
 #include "calib/us_pointer.hpp"
+#include "calib/text.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 
 namespace sonoservo::host::calib {
 namespace {
@@ -15,15 +14,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 using Mat9 = Eigen::Matrix<double, 9, 9>;
 using Vec9 = Eigen::Matrix<double, 9, 1>;
-
-__attribute__((format(printf, 1, 2))) std::string fmt(const char* format, ...) {
-  char buf[320];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
 
 bool finite_iso(const Iso3& t) {
   return t.matrix().allFinite();
@@ -163,19 +153,19 @@ std::string check_spread(const std::vector<Point>& pts, int dim) {
   const double largest = ev(2);
   const double smallest = dim == 2 ? ev(1) : ev(0);
   if (largest < 2.0) {
-    return fmt(
+    return sentence(
         "us_pointer: the tip's image positions barely move (%.2f px spread); move the "
         "tip over the whole image between observations",
         largest);
   }
   if (smallest < 0.02 * largest) {
     if (dim == 2) {
-      return fmt(
+      return sentence(
           "us_pointer: the tip's image positions lie on a line (%.2f px across it vs "
           "%.1f px along it); spread the tip over the image plane, not along one line",
           smallest, largest);
     }
-    return fmt(
+    return sentence(
         "us_pointer: the tip's voxel positions lie in a plane (%.2f px across it vs "
         "%.1f px along it); spread the tip over the volume",
         smallest, largest);
@@ -203,7 +193,7 @@ UsPointerResult calibrate(std::span<const Eigen::Vector3d> tip_ref, std::span<co
   if (!(std::isfinite(o.c_medium_m_s) && std::isfinite(o.c_scanner_m_s) && o.c_medium_m_s > 0.0 &&
         o.c_scanner_m_s > 0.0)) {
     res.error = "us_pointer: the speeds of sound must be positive numbers in m/s (medium " +
-                fmt("%g, scanner %g)", o.c_medium_m_s, o.c_scanner_m_s);
+                sentence("%g, scanner %g)", o.c_medium_m_s, o.c_scanner_m_s);
     return res;
   }
   if (o.fix_scale && !(o.sx_mm_px > 0.0 && o.sy_mm_px > 0.0 && std::isfinite(o.sx_mm_px) &&
@@ -253,7 +243,7 @@ UsPointerResult calibrate(std::span<const Eigen::Vector3d> tip_ref, std::span<co
     if (used.size() < min_points) {
       res.error = "us_pointer: only " + std::to_string(used.size()) +
                   " observations are within the outlier threshold of " +
-                  fmt("%.2f mm; ", o.outlier_threshold_mm) +
+                  sentence("%.2f mm; ", o.outlier_threshold_mm) +
                   "raise the threshold or check the tip segmentation and the probe pose stream";
       return res;
     }
