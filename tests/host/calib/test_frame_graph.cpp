@@ -2,6 +2,7 @@
 // the two seed chains written as data (servoing paper eqs. 1 and 4; the probe-following
 // report's T_GOAL), the error budget along a path, and the failure messages.
 #include "calib/frame_graph.hpp"
+#include "calib_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,9 @@
 
 namespace {
 
+using sonoservo::host::calib::test::random_iso;
+using sonoservo::host::calib::test::seeded;
+
 using sonoservo::host::calib::check_rigid;
 using sonoservo::host::calib::exp_so3;
 using sonoservo::host::calib::FrameGraph;
@@ -21,19 +25,6 @@ using sonoservo::host::calib::FrameLookup;
 using sonoservo::host::calib::Iso3;
 using sonoservo::host::calib::make_iso;
 using sonoservo::host::calib::Transform;
-
-// A generator with a fixed seed, printed so a failure can be replayed.
-std::mt19937_64 seeded(std::uint64_t seed) {
-  std::printf("seed 0x%llx\n", static_cast<unsigned long long>(seed));
-  return std::mt19937_64(seed);
-}
-
-Iso3 random_iso(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> t(-300.0, 300.0);
-  const Eigen::Vector3d w(n(rng), n(rng), n(rng));
-  return make_iso(exp_so3(w), Eigen::Vector3d(t(rng), t(rng), t(rng)));
-}
 
 Transform edge(const std::string& from, const std::string& to, const Iso3& to_from,
                double error_mm = std::numeric_limits<double>::quiet_NaN()) {
@@ -57,8 +48,8 @@ double diff(const Iso3& a, const Eigen::Matrix4d& b) {
 TEST(FrameGraph, ComposesAndInverts) {
   std::mt19937_64 rng = seeded(0xF6A0'0001);
   FrameGraph g;
-  const Iso3 t_tracker_stylus = random_iso(rng);
-  const Iso3 t_stylus_tip = random_iso(rng);
+  const Iso3 t_tracker_stylus = random_iso(rng, 300.0);
+  const Iso3 t_stylus_tip = random_iso(rng, 300.0);
   add(g, edge("Stylus", "Tracker", t_tracker_stylus, 0.3));
   add(g, edge("StylusTip", "Stylus", t_stylus_tip, 0.4));
 
@@ -94,9 +85,9 @@ TEST(FrameGraph, UnknownErrorMakesThePathErrorUnknown) {
 TEST(FrameGraph, SetReplacesTheEdgeInEitherDirection) {
   std::mt19937_64 rng = seeded(0xF6A0'0002);
   FrameGraph g;
-  add(g, edge("Probe", "Reference", random_iso(rng)));
-  add(g, edge("Image", "Probe", random_iso(rng)));
-  const Iso3 t_probe_reference = random_iso(rng);
+  add(g, edge("Probe", "Reference", random_iso(rng, 300.0)));
+  add(g, edge("Image", "Probe", random_iso(rng, 300.0)));
+  const Iso3 t_probe_reference = random_iso(rng, 300.0);
   add(g, edge("Reference", "Probe", t_probe_reference, 0.8));  // stored the other way round
   ASSERT_EQ(g.transforms().size(), 2U);
   EXPECT_EQ(g.transforms()[0].from, "Reference");  // keeps its place
@@ -219,7 +210,7 @@ TEST(FrameGraph, RandomGraphsAgainstWorldPoses) {
       std::string name = "F";  // (not "F" + ...: GCC 12 -Wrestrict false positive)
       name += std::to_string(i);
       names.push_back(name);
-      world.push_back(random_iso(rng));
+      world.push_back(random_iso(rng, 300.0));
     }
     FrameGraph g;
     constexpr int kFar = 1000;
@@ -266,10 +257,10 @@ TEST(FrameGraph, RandomGraphsAgainstWorldPoses) {
 //   Image       I  the 3D ultrasound image, mm
 TEST(FrameGraph, SeedServoingPaperEquations1And4) {
   std::mt19937_64 rng = seeded(0xF6A0'0004);
-  const Iso3 t_r_w = random_iso(rng);
-  const Iso3 t_w_m = random_iso(rng);
-  const Iso3 t_m_a = random_iso(rng);
-  const Iso3 t_a_i = random_iso(rng);
+  const Iso3 t_r_w = random_iso(rng, 300.0);
+  const Iso3 t_w_m = random_iso(rng, 300.0);
+  const Iso3 t_m_a = random_iso(rng, 300.0);
+  const Iso3 t_a_i = random_iso(rng, 300.0);
   const Eigen::Matrix4d t_m_i = t_m_a.matrix() * t_a_i.matrix();  // eq. 4 by hand
 
   FrameGraph eq1;  // T_M^I given directly
@@ -317,12 +308,12 @@ TEST(FrameGraph, SeedServoingPaperEquations1And4) {
 // T_GOAL = T_RobotBase_EndEffectorGoal.
 TEST(FrameGraph, SeedProbeFollowingGoal) {
   std::mt19937_64 rng = seeded(0xF6A0'0005);
-  const Iso3 t_be = random_iso(rng);
-  const Iso3 t_et = random_iso(rng);
-  const Iso3 t_marker = random_iso(rng);
-  const Iso3 t_mf = random_iso(rng);
-  const Iso3 t_fr = random_iso(rng);
-  const Iso3 t_tr = random_iso(rng);
+  const Iso3 t_be = random_iso(rng, 300.0);
+  const Iso3 t_et = random_iso(rng, 300.0);
+  const Iso3 t_marker = random_iso(rng, 300.0);
+  const Iso3 t_mf = random_iso(rng, 300.0);
+  const Iso3 t_fr = random_iso(rng, 300.0);
+  const Iso3 t_tr = random_iso(rng, 300.0);
 
   FrameGraph g;
   add(g, edge("EndEffector", "RobotBase", t_be));

@@ -1,6 +1,7 @@
 // The frame graph's YAML form: exact round trips, the quaternion form, and errors that name
 // file:line:column and the problem.
 #include "calib/frame_yaml.hpp"
+#include "calib_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,9 @@
 
 namespace {
 
+using sonoservo::host::calib::test::random_iso;
+using sonoservo::host::calib::test::seeded;
+
 using sonoservo::host::calib::exp_so3;
 using sonoservo::host::calib::FrameGraph;
 using sonoservo::host::calib::from_yaml;
@@ -18,19 +22,6 @@ using sonoservo::host::calib::Iso3;
 using sonoservo::host::calib::make_iso;
 using sonoservo::host::calib::to_yaml;
 using sonoservo::host::calib::Transform;
-
-// A generator with a fixed seed, printed so a failure can be replayed.
-std::mt19937_64 seeded(std::uint64_t seed) {
-  std::printf("seed 0x%llx\n", static_cast<unsigned long long>(seed));
-  return std::mt19937_64(seed);
-}
-
-Iso3 random_iso(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> t(-500.0, 500.0);
-  return make_iso(exp_so3(Eigen::Vector3d(n(rng), n(rng), n(rng))),
-                  Eigen::Vector3d(t(rng), t(rng), t(rng)));
-}
 
 // Parses text and returns the error ("" on success).
 std::string parse_error(const std::string& text) {
@@ -52,7 +43,7 @@ TEST(FrameYaml, RandomGraphsRoundTripExactly) {
       Transform t;
       t.from = names[i];
       t.to = names[rng() % i];
-      t.to_from = random_iso(rng);
+      t.to_from = random_iso(rng, 500.0);
       if (i % 2 == 0) t.error_mm = err(rng);
       if (i == 3) t.date = "2026-12-13T22:00:00Z";
       if (i == 4) t.timestamp_ns = static_cast<std::int64_t>(rng() >> 2) - (std::int64_t{1} << 60);

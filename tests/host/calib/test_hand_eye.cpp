@@ -1,6 +1,7 @@
 // Hand-eye AX = XB (host/src/calib/hand_eye.hpp): every method against the ground truth of
 // seeded synthetic poses, the seed-001 noise level over 100 trials, and the degenerate inputs.
 #include "calib/hand_eye.hpp"
+#include "calib_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,11 @@
 #include <vector>
 
 namespace {
+
+using sonoservo::host::calib::test::gaussian3;
+using sonoservo::host::calib::test::kAccuracyTrials;
+using sonoservo::host::calib::test::rot_err_deg;
+using sonoservo::host::calib::test::trans_err_mm;
 
 using sonoservo::host::calib::exp_so3;
 using sonoservo::host::calib::hand_eye;
@@ -25,13 +31,6 @@ using sonoservo::host::calib::make_iso;
 using sonoservo::host::calib::MotionPairs;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-// >= 100 trials in optimised builds; unoptimised (Debug, sanitizer) Eigen runs ~500x slower, so
-// those builds run a few trials of the same test to keep it under a minute.
-#ifdef __OPTIMIZE__
-constexpr int kAccuracyTrials = 100;
-#else
-constexpr int kAccuracyTrials = 10;
-#endif
 
 constexpr std::array<HandEyeMethod, 4> kMethods = {
     HandEyeMethod::kTsaiLenz, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
@@ -55,11 +54,6 @@ struct Scene {
   std::vector<Iso3> base_gripper;
   std::vector<Iso3> camera_target;
 };
-
-Eigen::Vector3d gaussian3(std::mt19937_64& rng, double rms3d) {
-  std::normal_distribution<double> n(0.0, rms3d / std::sqrt(3.0));
-  return {n(rng), n(rng), n(rng)};
-}
 
 Eigen::Vector3d random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -97,13 +91,6 @@ Scene make_scene(std::mt19937_64& rng, int poses, double max_deg, const Noise& n
                  b.translation() + gaussian3(rng, noise.tracker_mm)));
   }
   return s;
-}
-
-double rot_err_deg(const Iso3& est, const Iso3& truth) {
-  return sonoservo::host::calib::log_so3(est.linear().transpose() * truth.linear()).norm() / kDeg;
-}
-double trans_err_mm(const Iso3& est, const Iso3& truth) {
-  return (est.translation() - truth.translation()).norm();
 }
 
 TEST(HandEye, NoiseFreeEveryMethodRecoversX) {

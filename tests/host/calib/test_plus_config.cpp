@@ -3,6 +3,7 @@
 // with PLUS's six digits), exact round trips, merging into an existing configuration, and
 // errors that name the file, the line and the problem.
 #include "calib/plus_config.hpp"
+#include "calib_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,9 @@
 #include <string>
 
 namespace {
+
+using sonoservo::host::calib::test::random_iso;
+using sonoservo::host::calib::test::seeded;
 
 using sonoservo::host::calib::check_rigid;
 using sonoservo::host::calib::exp_so3;
@@ -25,12 +29,6 @@ using sonoservo::host::calib::PlusMerge;
 using sonoservo::host::calib::ScaledTransform;
 using sonoservo::host::calib::to_plus_xml;
 using sonoservo::host::calib::Transform;
-
-// A generator with a fixed seed, printed so a failure can be replayed.
-std::mt19937_64 seeded(std::uint64_t seed) {
-  std::printf("seed 0x%llx\n", static_cast<unsigned long long>(seed));
-  return std::mt19937_64(seed);
-}
 
 // Line numbers matter: the Transform elements are on lines 12, 14, 19, 22 and 25.
 const char* const kConfig = R"(<?xml version="1.0" encoding="utf-8"?>
@@ -61,13 +59,6 @@ const char* const kConfig = R"(<?xml version="1.0" encoding="utf-8"?>
   </CoordinateDefinitions>
 </PlusConfiguration>
 )";
-
-Iso3 random_iso(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> t(-500.0, 500.0);
-  return make_iso(exp_so3(Eigen::Vector3d(n(rng), n(rng), n(rng))),
-                  Eigen::Vector3d(t(rng), t(rng), t(rng)));
-}
 
 std::string import_error(const std::string& xml, std::vector<ScaledTransform>* scaled = nullptr) {
   FrameGraph g;
@@ -177,7 +168,7 @@ TEST(PlusConfig, RoundTripIsExact) {
       Transform t;
       t.from = names[i];
       t.to = names[rng() % i];
-      t.to_from = random_iso(rng);
+      t.to_from = random_iso(rng, 500.0);
       if (i % 2 == 1) t.error_mm = std::uniform_real_distribution<double>(0.01, 2.0)(rng);
       if (i == 2) t.date = "121326_220000";
       t.valid = i != 4;
@@ -186,7 +177,7 @@ TEST(PlusConfig, RoundTripIsExact) {
     ScaledTransform s;
     s.from = "Image";
     s.to = "Probe";
-    s.rigid = random_iso(rng);
+    s.rigid = random_iso(rng, 500.0);
     s.scale = Eigen::Vector3d(0.107, 0.0931, 1.0);
     s.matrix = s.rigid.matrix();
     s.matrix.topLeftCorner<3, 3>() *= s.scale.asDiagonal();

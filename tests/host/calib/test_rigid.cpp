@@ -1,6 +1,7 @@
 // The rigid-transform helpers of calib/rigid.hpp against closed forms, including the awkward
 // angles (0 and pi) where the rotation-vector map is singular or ambiguous.
 #include "calib/rigid.hpp"
+#include "calib_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,8 @@
 
 namespace {
 
+using sonoservo::host::calib::test::seeded;
+
 using sonoservo::host::calib::exp_so3;
 using sonoservo::host::calib::Iso3;
 using sonoservo::host::calib::log_so3;
@@ -18,12 +21,6 @@ using sonoservo::host::calib::make_iso;
 using sonoservo::host::calib::nearest_rotation;
 using sonoservo::host::calib::rotation_distance;
 using sonoservo::host::calib::skew;
-
-// A generator with a fixed seed, printed so a failure can be replayed.
-std::mt19937_64 seeded(std::uint64_t seed) {
-  std::printf("seed 0x%llx\n", static_cast<unsigned long long>(seed));
-  return std::mt19937_64(seed);
-}
 
 constexpr double kPi = 3.14159265358979323846;
 

@@ -1,6 +1,7 @@
 // Robot-world AX = YB (host/src/calib/robot_world.hpp): the Shah closed form and its
 // refinement against seeded ground truth, the marker-to-wrist use of seed 000, degenerate input.
 #include "calib/robot_world.hpp"
+#include "calib_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,11 @@
 
 namespace {
 
+using sonoservo::host::calib::test::gaussian3;
+using sonoservo::host::calib::test::kAccuracyTrials;
+using sonoservo::host::calib::test::rot_err_deg;
+using sonoservo::host::calib::test::trans_err_mm;
+
 using sonoservo::host::calib::exp_so3;
 using sonoservo::host::calib::Iso3;
 using sonoservo::host::calib::make_iso;
@@ -20,18 +26,6 @@ using sonoservo::host::calib::RobotWorldOptions;
 using sonoservo::host::calib::RobotWorldResult;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-// >= 100 trials in optimised builds; unoptimised (Debug, sanitizer) Eigen runs ~500x slower, so
-// those builds run a few trials of the same test to keep it under a minute.
-#ifdef __OPTIMIZE__
-constexpr int kAccuracyTrials = 100;
-#else
-constexpr int kAccuracyTrials = 10;
-#endif
-
-Eigen::Vector3d gaussian3(std::mt19937_64& rng, double rms3d) {
-  std::normal_distribution<double> n(0.0, rms3d / std::sqrt(3.0));
-  return {n(rng), n(rng), n(rng)};
-}
 
 Eigen::Matrix3d random_rotation(std::mt19937_64& rng, double max_deg) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -64,13 +58,6 @@ Scene make_scene(std::mt19937_64& rng, int poses, double max_deg, double noise_m
                                       b.translation() + gaussian3(rng, noise_mm)));
   }
   return s;
-}
-
-double rot_err_deg(const Iso3& est, const Iso3& truth) {
-  return sonoservo::host::calib::log_so3(est.linear().transpose() * truth.linear()).norm() / kDeg;
-}
-double trans_err_mm(const Iso3& est, const Iso3& truth) {
-  return (est.translation() - truth.translation()).norm();
 }
 
 TEST(RobotWorld, NoiseFreeRecoversXAndY) {
