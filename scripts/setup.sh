@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   clang clang-tidy clang-format libclang-rt-14-dev
-  libsodium-dev libeigen3-dev libyaml-cpp-dev libcli11-dev zlib1g-dev libtinyxml2-dev
+  libsodium-dev libeigen3-dev libyaml-cpp-dev libcli11-dev zlib1g-dev libtinyxml2-dev libopenigtlink-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmodbus-dev libusb-1.0-0-dev can-utils
   iproute2 procps rt-tests
