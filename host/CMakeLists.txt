@@ -19,7 +19,13 @@ add_library(sonoservo_host STATIC
   src/cli/calib_cmd.cpp
   src/cli/calib_points_cmd.cpp
   src/cli/calib_handeye_cmd.cpp
-  src/cli/calib_us_cmd.cpp)
+  src/cli/calib_us_cmd.cpp
+  src/cli/console.cpp
+  src/cli/console_accuracy.cpp
+  src/cli/console_accuracy_run.cpp
+  src/cli/console_session.cpp
+  src/cli/console_text.cpp
+  src/cli/console_tty.cpp)
 target_include_directories(sonoservo_host PUBLIC src)
 # Threads: `track accuracy --jobs`.
 find_package(Threads REQUIRED)
@@ -32,7 +38,7 @@ add_executable(sonoservo src/main.cpp)
 target_link_libraries(sonoservo PRIVATE sonoservo_host CLI11::CLI11 sonoservo_flags)
 
 # Host modules with their own CMakeLists (volume I/O, ...).
-foreach(module volume tracking sim_us detect sim_drives sim_modbus calib)
+foreach(module volume tracking sim_us detect sim_drives sim_modbus calib igtl world)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(src/${module})
@@ -52,3 +58,9 @@ if(TARGET sonoservo_sim_modbus)
   set_property(SOURCE src/cli/sim_drives.cpp APPEND PROPERTY COMPILE_DEFINITIONS
                SONOSERVO_HAVE_SIM_MODBUS=1)
 endif()
+
+# `experiment`: the servoing paper's experiments on the lock-step world (src/world/).
+target_sources(sonoservo_host PRIVATE src/cli/experiment_cmd.cpp src/report/svg_plot.cpp)
+target_link_libraries(sonoservo_host PRIVATE sonoservo_world sonoservo_board)
+set_property(SOURCE src/cli/experiment_cmd.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             SONOSERVO_PORT_BOARD="${PROJECT_SOURCE_DIR}/boards/phantom_premium_1_5.yaml")

@@ -84,7 +84,7 @@ foreach(module motion kinematics board telemetry inputs can canopen modbus)
 endforeach()
 
 # Host modules, each with its own test executable.
-foreach(module volume tracking sim_us detect sim_drives sim_modbus calib)
+foreach(module volume tracking sim_us detect sim_drives sim_modbus calib igtl world)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/host/${module}/CMakeLists.txt
      AND NOT module IN_LIST SONOSERVO_SKIP_MODULES)
     add_subdirectory(host/${module})
@@ -116,6 +116,13 @@ set_tests_properties(integration.track_accuracy_options PROPERTIES TIMEOUT 60)
 add_test(NAME integration.track_file
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_file_test.sh $<TARGET_FILE:sonoservo>)
 set_tests_properties(integration.track_file PROPERTIES TIMEOUT 60)
+
+# `sonoservo console` against a real controller: scripted menu commands, the interactive
+# any-key stop over a pty, refusals and faults as sentences.
+add_test(NAME integration.console
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/console_test.sh
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl> ${PROJECT_SOURCE_DIR}/boards)
+set_tests_properties(integration.console PROPERTIES TIMEOUT 90)
 
 # The joint buses across processes: the demo over CANopen (SLCAN pty) and Modbus TCP, then every
 # injected fault of `sonoservo sim drives` against the controller's documented reaction.
@@ -190,3 +197,7 @@ if(TARGET sonoservo_calib)
   add_test(NAME calib.accuracy_targets COMMAND calib_accuracy --trials 200 --require-targets)
   set_tests_properties(calib.accuracy_targets PROPERTIES TIMEOUT 300)
 endif()
+
+# `sonoservo console` (host/src/cli/console_*): menu grammar, sentences, accuracy statistics.
+sonoservo_test(test_console host/cli/test_console.cpp)
+target_link_libraries(test_console PRIVATE sonoservo_host)

@@ -4,7 +4,9 @@
 #include <exception>
 
 #include "cli/calib_cmd.hpp"
+#include "cli/console.hpp"
 #include "cli/demo.hpp"
+#include "cli/experiment_cmd.hpp"
 #include "cli/keygen.hpp"
 #include "cli/sim_drives.hpp"
 #include "cli/sim_volume.hpp"
@@ -224,6 +226,10 @@ int run(int argc, char** argv) {
 
   sonoservo::host::CalibOptions calib_opt;
   auto* calib = sonoservo::host::add_calib_command(app, calib_opt);
+  sonoservo::host::ExperimentCmdOptions exp_opt;
+  auto* experiment = sonoservo::host::add_experiment_command(app, exp_opt);
+  sonoservo::host::ConsoleOptions console_opt;
+  auto* console = sonoservo::host::add_console_command(app, console_opt);
 
   // Like CLI11_PARSE, but every bad command line exits 2 (the project's "bad option" code;
   // CLI11's own codes are 100+), --help and --version 0.
@@ -244,6 +250,8 @@ int run(int argc, char** argv) {
   if (acc->parsed()) return sonoservo::host::run_track_accuracy(acc_opt);
   if (tfl->parsed()) return sonoservo::host::run_track_file(file_opt);
   if (calib->parsed()) return sonoservo::host::run_calib(calib_opt);
+  if (experiment->parsed()) return sonoservo::host::run_experiment(exp_opt);
+  if (console->parsed()) return sonoservo::host::run_console(console_opt);
   return 2;
 }
 }  // namespace

@@ -1,0 +1,337 @@
+#include "cli/experiment_cmd.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "board/board_loader.hpp"
+#include "report/svg_plot.hpp"
+#include "world/experiments.hpp"
+#include "world/world_geometry.hpp"
+
+#ifndef SONOSERVO_PORT_BOARD
+#define SONOSERVO_PORT_BOARD "boards/phantom_premium_1_5.yaml"
+#endif
+
+namespace sonoservo::host {
+
+namespace {
+
+using world::ExperimentReport;
+
+// The paper's Table 1: location (x, y, z) and σ x, y, z, magnitude [mm].
+constexpr double kPaperTable1[5][7] = {{28, 50, 100, 0.37, 0.32, 0.28, 0.56},
+                                       {48, 30, 100, 0.05, 0.17, 0.09, 0.20},
+                                       {48, 50, 100, 0.24, 0.45, 0.34, 0.61},
+                                       {48, 70, 100, 0.25, 0.35, 0.43, 0.61},
+                                       {48, 50, 50, 0.44, 0.50, 0.46, 0.81}};
+// Targets of issue 7.
+constexpr double kMeanErrorTargetMm = 0.5;
+constexpr double kSdTargetMm = 0.3;
+constexpr double kOvershootTargetMm = 0.5;
+constexpr double kPortTargetMm = 1.0;
+
+struct Out {
+  std::string md;   // the Markdown report
+  bool met = true;  // every target met
+  bool quiet = false;
+  void line(const std::string& s) {
+    md.append(s).append("\n");
+    if (!quiet) std::printf("%s\n", s.c_str());
+  }
+};
+
+std::string f2(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+std::string xyz(const Eigen::Vector3d& v, int prec = 0) {
+  char b[96];
+  std::snprintf(b, sizeof b, "(%.*f, %.*f, %.*f)", prec, v.x(), prec, v.y(), prec, v.z());
+  return b;
+}
+
+bool write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  return static_cast<bool>(f);
+}
+
+// Writes the samples as CSV (time, true and tracked tip in the paper's image axes, target).
+std::string samples_csv(const std::vector<world::Sample>& log, int d) {
+  std::string s =
+      "t_s,true_x,true_y,true_z,tracked,trk_x,trk_y,trk_z,target_x,target_y,target_z,"
+      "error_mm,model_tip_error_mm,port_error_mm,mode\n";
+  char b[320];
+  for (const world::Sample& x : log) {
+    const Eigen::Vector3d t = world::paper_from_image_point(x.true_tip_image, d);
+    const Eigen::Vector3d k = world::paper_from_image_point(x.tracked_tip_image, d);
+    const Eigen::Vector3d g = world::paper_from_image_point(x.target_image, d);
+    std::snprintf(
+        b, sizeof b, "%.3f,%.3f,%.3f,%.3f,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%.3f,%.3f,%.3f,%u\n",
+        x.t_s, t.x(), t.y(), t.z(), x.tracked ? 1 : 0, k.x(), k.y(), k.z(), g.x(), g.y(), g.z(),
+        x.true_error_mm, x.model_tip_error_mm, x.port_error_mm, static_cast<unsigned>(x.mode));
+    s.append(b);
+  }
+  return s;
+}
+
+void table1(const ExperimentReport& r, Out& o) {
+  o.line("### Table 1: position control at five image locations");
+  o.line("");
+  o.line(
+      "| location (x, y, z) mm | mean error mm | σ x | σ y | σ z | σ mag | tracked σ mag | "
+      "paper σ x, y, z, mag |");
+  o.line("|---|---|---|---|---|---|---|---|");
+  for (std::size_t i = 0; i < r.holds.size() && i < 5; ++i) {
+    const world::HoldStats& h = r.holds[i];
+    const double* p = kPaperTable1[i];
+    const bool ok = h.mean_abs_error_mm <= kMeanErrorTargetMm && h.sd_magnitude_mm <= kSdTargetMm &&
+                    h.samples > 0;
+    o.met = o.met && ok;
+    o.line("| " + xyz(h.target_paper) + " | " + f2(h.mean_abs_error_mm) + " | " +
+           f2(h.sd_paper.x()) + " | " + f2(h.sd_paper.y()) + " | " + f2(h.sd_paper.z()) + " | " +
+           f2(h.sd_magnitude_mm) + " | " + f2(h.sd_tracked_magnitude_mm) + " | " + f2(p[3]) + ", " +
+           f2(p[4]) + ", " + f2(p[5]) + ", " + f2(p[6]) + (ok ? " |" : " | **missed** |"));
+  }
+  o.line("");
+  o.line(
+      "Targets: mean error ≤ 0.5 mm and σ magnitude ≤ 0.3 mm at every location (paper: 0.8 mm "
+      "mean, σ 0.20–0.81 mm).");
+}
+
+void rotation(const ExperimentReport& r, Out& o, report::Plot& plot) {
+  o.line("### Fig. 8: error against instrument rotation, location (48, 50, 85)");
+  o.line("");
+  o.line("| θ deg | mean error mm | σ mag mm | tracked volumes |");
+  o.line("|---|---|---|---|");
+  report::Series mean{"mean error [mm]", {}, {}, true};
+  report::Series sd{"σ magnitude [mm]", {}, {}, true};
+  for (const world::HoldStats& h : r.holds) {
+    o.line("| " + f2(h.theta_deg) + " | " + f2(h.mean_abs_error_mm) + " | " +
+           f2(h.sd_magnitude_mm) + " | " + std::to_string(h.tracked) + " of " +
+           std::to_string(h.samples) + " |");
+    mean.x.push_back(h.theta_deg);
+    mean.y.push_back(h.mean_abs_error_mm);
+    sd.x.push_back(h.theta_deg);
+    sd.y.push_back(h.sd_magnitude_mm);
+  }
+  o.line("");
+  o.line("Paper: σ recorded at 4 angles over about 180° (40–200°); the ridges merge outside it.");
+  plot = {"Error against instrument rotation (Fig. 8)",
+          "rotation θ [deg]",
+          "[mm]",
+          {mean, sd},
+          640,
+          400};
+}
+
+void velocity(const ExperimentReport& r, Out& o, report::Plot& plot, int d) {
+  o.line("### Fig. 9: (40, 50, 50) → (40, 50, 90) at several speeds");
+  o.line("");
+  o.line(
+      "| speed mm/s | overshoot past target mm | past rest mm | rise (90 %) s | settling "
+      "(1 mm) s | largest x/y deviation mm | final error mm |");
+  o.line("|---|---|---|---|---|---|---|");
+  plot = {
+      "Instrument depth during the traverse (Fig. 9)", "time [s]", "z (depth) [mm]", {}, 640, 400};
+  for (const world::Traverse& t : r.traverses) {
+    const bool ok = t.overshoot_mm <= kOvershootTargetMm;
+    o.met = o.met && ok;
+    o.line("| " + f2(t.speed_mm_s) + " | " + f2(t.overshoot_mm) + " | " +
+           f2(t.overshoot_past_rest_mm) + " | " + f2(t.rise_s) + " | " + f2(t.settling_s) + " | " +
+           f2(t.max_lateral_mm) + " | " + f2(t.final_error_mm) + (ok ? " |" : " **missed** |"));
+    report::Series s{f2(t.speed_mm_s) + " mm/s", {}, {}, false};
+    const double t0 = t.log.empty() ? 0.0 : t.log.front().t_s;
+    for (const world::Sample& x : t.log) {
+      s.x.push_back(x.t_s - t0);
+      s.y.push_back(world::paper_from_image_point(x.true_tip_image, d).z());
+    }
+    plot.series.push_back(std::move(s));
+  }
+  o.line("");
+  o.line("Target: overshoot ≤ 0.5 mm up to 10 mm/s (paper: overshoot in z above 3 mm/s).");
+}
+
+void port(const ExperimentReport& r, Out& o, report::Plot& plot) {
+  o.line("### Port error: the controller's port 5 mm off");
+  o.line("");
+  o.line(
+      "| variant | final error mm | controller port error start → end mm | online estimate "
+      "error mm | controller's own tip error mm |");
+  o.line("|---|---|---|---|---|");
+  plot = {"Controller's port error over time", "time [s]", "[mm]", {}, 640, 400};
+  for (const world::PortRun& p : r.port_runs) {
+    const bool online = p.port_estimate_error_mm >= 0.0;
+    if (online) o.met = o.met && p.port_estimate_error_mm <= kPortTargetMm;
+    o.line("| " + p.name + " | " + f2(p.final_error_mm) + " | " + f2(p.port_error_start_mm) +
+           " → " + f2(p.port_error_end_mm) + " | " +
+           (online ? f2(p.port_estimate_error_mm) : std::string("—")) + " | " +
+           f2(p.model_tip_error_mm) + " |");
+    if (online) {
+      report::Series s{"port error (online estimate sent)", {}, {}, false};
+      report::Series e{"tip error to target", {}, {}, false};
+      for (const world::Sample& x : p.log) {
+        s.x.push_back(x.t_s);
+        s.y.push_back(x.port_error_mm);
+        e.x.push_back(x.t_s);
+        e.y.push_back(std::min(x.true_error_mm, 20.0));
+      }
+      plot.series.push_back(std::move(s));
+      plot.series.push_back(std::move(e));
+    }
+  }
+  o.line("");
+  o.line(
+      "Target: port estimate within 1 mm after 20 s of motion (paper: < 5 mm steady error it "
+      "blamed on the port).");
+}
+
+report::Plot trajectory_plot(const std::vector<world::Sample>& log, int d, const char* title) {
+  report::Plot p{title, "time [s]", "position in the image [mm]", {}, 640, 400};
+  const char* names[3] = {"x", "y", "z (depth)"};
+  for (int k = 0; k < 3; ++k) {
+    report::Series s{names[k], {}, {}, false};
+    report::Series t{std::string(names[k]) + " target", {}, {}, false};
+    for (const world::Sample& x : log) {
+      s.x.push_back(x.t_s);
+      s.y.push_back(world::paper_from_image_point(x.true_tip_image, d)[k]);
+    }
+    p.series.push_back(std::move(s));
+    (void)t;
+  }
+  return p;
+}
+
+}  // namespace
+
+CLI::App* add_experiment_command(CLI::App& app, ExperimentCmdOptions& opt) {
+  auto* c = app.add_subcommand(
+      "experiment",
+      "the servoing paper's experiments in lock-step simulated time (docs/experiments.md)");
+  c->add_option("name", opt.name, "table1, rotation, velocity, port or all")
+      ->required()
+      ->check(CLI::IsMember({"table1", "rotation", "velocity", "port", "all"}));
+  c->add_option("--out", opt.out_dir, "write NAME.md, SVG plots and CSV logs here");
+  c->add_option("--board", opt.board, "board file (a port robot with simulation)");
+  c->add_option("--seed", opt.seed, "simulation seed");
+  c->add_flag("--quick", opt.quick, "short holds and few steps: a smoke run, not the figures");
+  c->add_flag("--require-targets", opt.require_targets, "exit 1 when a target is missed");
+  c->add_flag("--quiet", opt.quiet, "print nothing but errors");
+  return c;
+}
+
+int run_experiment(const ExperimentCmdOptions& opt) {
+  const std::string board_path = opt.board.empty() ? SONOSERVO_PORT_BOARD : opt.board;
+  fw::Board board;
+  std::string error;
+  if (!fw::load_board(board_path, board, error)) {
+    std::fprintf(stderr, "sonoservo experiment: %s\n", error.c_str());
+    return 1;
+  }
+  world::ExperimentOptions eo;
+  eo.world.seed = opt.seed;
+  if (opt.quick) {
+    eo.settle_s = 3.0;
+    eo.hold_s = 2.0;
+    eo.rotation_steps = 4;
+    eo.speeds_mm_s = {5.0, 10.0};
+    eo.port_motion_s = 10.0;
+  }
+  if (!opt.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(opt.out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "sonoservo experiment: --out %s: %s\n", opt.out_dir.c_str(),
+                   ec.message().c_str());
+      return 1;
+    }
+  }
+  const int d = eo.world.depth_axis;
+  Out o;
+  o.quiet = opt.quiet;
+  o.line("## Experiments on the lock-step world (seed " + std::to_string(opt.seed) + ", board " +
+         board_path + (opt.quick ? ", quick" : "") + ")");
+  o.line("");
+  const bool all = opt.name == "all";
+  std::vector<std::pair<std::string, report::Plot>> plots;
+  std::vector<std::pair<std::string, std::string>> csvs;
+  auto failed = [&](const ExperimentReport& r) {
+    if (r.error.empty()) return false;
+    std::fprintf(stderr, "sonoservo experiment: %s\n", r.error.c_str());
+    return true;
+  };
+  if (all || opt.name == "table1") {
+    const ExperimentReport r = world::run_table1(board, eo);
+    if (failed(r)) return 1;
+    table1(r, o);
+    plots.emplace_back("table1_trajectory", trajectory_plot(r.log, d,
+                                                            "Tip through the Table 1 "
+                                                            "locations (Fig. 7)"));
+    csvs.emplace_back("table1", samples_csv(r.log, d));
+    o.line("");
+  }
+  if (all || opt.name == "rotation") {
+    const ExperimentReport r = world::run_rotation(board, eo);
+    if (failed(r)) return 1;
+    report::Plot p;
+    rotation(r, o, p);
+    plots.emplace_back("rotation", p);
+    csvs.emplace_back("rotation", samples_csv(r.log, d));
+    o.line("");
+  }
+  if (all || opt.name == "velocity") {
+    const ExperimentReport r = world::run_velocity(board, eo);
+    if (failed(r)) return 1;
+    report::Plot p;
+    velocity(r, o, p, d);
+    plots.emplace_back("velocity", p);
+    o.line("");
+  }
+  if (all || opt.name == "port") {
+    const ExperimentReport r = world::run_port(board, eo);
+    if (failed(r)) return 1;
+    report::Plot p;
+    port(r, o, p);
+    plots.emplace_back("port", p);
+    for (const world::PortRun& pr : r.port_runs) {
+      if (pr.port_estimate_error_mm >= 0.0)
+        csvs.emplace_back("port_online", samples_csv(pr.log, d));
+    }
+    o.line("");
+  }
+  o.line(o.met ? "All targets met." : "Some targets were missed (marked **missed**).");
+  if (!opt.out_dir.empty()) {
+    const std::filesystem::path dir(opt.out_dir);
+    std::string md = o.md;
+    md.append("\n");
+    for (const auto& [name, plot] : plots) {
+      if (!write_file((dir / (name + ".svg")).string(), report::to_svg(plot))) {
+        std::fprintf(stderr, "sonoservo experiment: cannot write %s.svg in %s\n", name.c_str(),
+                     opt.out_dir.c_str());
+        return 1;
+      }
+      md.append("![").append(plot.title).append("](").append(name).append(".svg)\n\n");
+    }
+    for (const auto& [name, text] : csvs) {
+      if (!write_file((dir / (name + ".csv")).string(), text)) {
+        std::fprintf(stderr, "sonoservo experiment: cannot write %s.csv\n", name.c_str());
+        return 1;
+      }
+    }
+    if (!write_file((dir / (opt.name + ".md")).string(), md)) {
+      std::fprintf(stderr, "sonoservo experiment: cannot write %s.md\n", opt.name.c_str());
+      return 1;
+    }
+    if (!opt.quiet) std::printf("report: %s/%s.md\n", opt.out_dir.c_str(), opt.name.c_str());
+  }
+  return (opt.require_targets && !o.met) ? 1 : 0;
+}
+
+}  // namespace sonoservo::host

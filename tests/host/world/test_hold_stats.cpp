@@ -1,0 +1,45 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "world/experiments.hpp"
+#include "world/world_geometry.hpp"
+
+namespace sonoservo::world {
+namespace {
+
+// Steady-state statistics in the paper's axes: a known offset and a known alternating spread.
+TEST(HoldStats, MeanErrorAndStandardDeviationInThePapersAxes) {
+  const int d = 1;
+  const Eigen::Vector3d target_p{48, 50, 100};
+  std::vector<Sample> log;
+  for (int i = 0; i < 100; ++i) {
+    Sample s;
+    s.t_s = 0.04 * i;
+    const double wobble = (i % 2 == 0) ? 0.3 : -0.3;  // σ = 0.3·sqrt(n/(n−1)) in z
+    s.true_tip_image = image_point_from_paper(target_p + Eigen::Vector3d(0.2, 0.0, wobble), d);
+    s.target_image = image_point_from_paper(target_p, d);
+    s.tracked = i < 50;
+    s.tracked_tip_image = s.true_tip_image;
+    log.push_back(s);
+  }
+  const HoldStats h = hold_stats(log, 0.0, 4.0, d);
+  EXPECT_EQ(h.samples, 100U);
+  EXPECT_EQ(h.tracked, 50U);
+  EXPECT_NEAR(h.mean_error_paper.x(), 0.2, 1e-9);
+  EXPECT_NEAR(h.mean_error_paper.z(), 0.0, 1e-9);
+  EXPECT_NEAR(h.sd_paper.x(), 0.0, 1e-9);
+  EXPECT_NEAR(h.sd_paper.z(), 0.3 * std::sqrt(100.0 / 99.0), 1e-9);
+  EXPECT_NEAR(h.mean_abs_error_mm, std::sqrt(0.04 + 0.09), 1e-9);
+  // A window that holds nothing gives nothing.
+  EXPECT_EQ(hold_stats(log, 10.0, 11.0, d).samples, 0U);
+}
+
+TEST(HoldStats, TableOneHasThePapersFiveLocations) {
+  const auto locs = table1_locations();
+  ASSERT_EQ(locs.size(), 5U);
+  EXPECT_EQ(locs[4], Eigen::Vector3d(48, 50, 50));
+}
+
+}  // namespace
+}  // namespace sonoservo::world

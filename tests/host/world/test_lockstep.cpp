@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "board/board_loader.hpp"
+#include "sonoservo/protocol/types.hpp"
+#include "world/lockstep.hpp"
+#include "world/world_geometry.hpp"
+
+namespace sonoservo::world {
+namespace {
+
+fw::Board phantom() {
+  fw::Board b;
+  std::string err;
+  EXPECT_TRUE(fw::load_board(SONOSERVO_BOARDS_DIR "/phantom_premium_1_5.yaml", b, err)) << err;
+  return b;
+}
+
+TEST(Lockstep, ReachesAnImageTarget) {
+  const fw::Board b = phantom();
+  WorldOptions o;
+  o.seed = 3;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(o.seed));
+  LockstepWorld w;
+  std::string err;
+  ASSERT_TRUE(w.init(b, o, err)) << err;
+  const Eigen::Vector3d target = image_point_from_paper({48, 60, 95}, o.depth_axis);
+  w.set_target(target);
+  w.run_for(4.0);
+  const Eigen::Vector3d tip = w.true_tip_image();
+  std::printf("tip %.2f %.2f %.2f target %.2f %.2f %.2f tracked %llu of %llu\n", tip.x(), tip.y(),
+              tip.z(), target.x(), target.y(), target.z(),
+              static_cast<unsigned long long>(w.counters().tracked),
+              static_cast<unsigned long long>(w.counters().volumes));
+  EXPECT_LT((tip - target).norm(), 1.0);
+  EXPECT_EQ(w.counters().goals_refused, 0U);
+}
+
+TEST(Lockstep, MarkerOutOfSightMakesTheTargetInvalidAndTheRobotHolds) {
+  const fw::Board b = phantom();
+  WorldOptions o;
+  o.seed = 5;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(o.seed));
+  LockstepWorld w;
+  std::string err;
+  ASSERT_TRUE(w.init(b, o, err)) << err;
+  w.run_for(0.5);
+  ASSERT_GT(w.counters().tracked, 5U);
+  w.set_instrument_visible(false);
+  w.set_target(image_point_from_paper({30, 40, 60}, o.depth_axis));  // far away: must not go
+  w.run_for(0.6);  // the filter coasts 5 volumes, then the goals are invalid
+  const Eigen::Vector3d held = w.true_tip_image();
+  w.run_for(1.0);
+  EXPECT_LT((w.true_tip_image() - held).norm(), 0.05);
+  EXPECT_EQ(w.mode(), static_cast<std::uint8_t>(protocol::Mode::kHolding));
+  EXPECT_FALSE(w.samples().back().goal_valid);
+  // Seen again: it resumes and gets there.
+  w.set_instrument_visible(true);
+  w.run_for(5.0);
+  EXPECT_LT((w.true_tip_image() - image_point_from_paper({30, 40, 60}, o.depth_axis)).norm(), 1.0);
+}
+
+TEST(Lockstep, OnlinePortEstimateCorrectsTheControllersPort) {
+  const fw::Board b = phantom();
+  WorldOptions o;
+  o.seed = 11;
+  o.port_error_mm = {5.0, 0.0, 0.0};
+  o.online_port = true;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(o.seed));
+  LockstepWorld w;
+  std::string err;
+  ASSERT_TRUE(w.init(b, o, err)) << err;
+  EXPECT_NEAR((w.controller_port() - w.true_port()).norm(), 5.0, 1e-9);
+  // Sweep the shaft about the port.
+  const Eigen::Vector3d stops[] = {{28, 50, 95}, {48, 35, 95}, {48, 65, 70}, {40, 50, 60}};
+  for (const auto& p : stops) {
+    w.set_target(image_point_from_paper(p, o.depth_axis));
+    w.run_for(2.5);
+  }
+  Eigen::Vector3d est;
+  ASSERT_TRUE(w.port_estimate(est));
+  std::printf("estimate error %.3f mm, controller's port error %.3f mm, %llu updates\n",
+              (est - w.true_port()).norm(), (w.controller_port() - w.true_port()).norm(),
+              static_cast<unsigned long long>(w.counters().port_updates));
+  EXPECT_LT((est - w.true_port()).norm(), 1.0);
+  EXPECT_LT((w.controller_port() - w.true_port()).norm(), 1.0);
+  EXPECT_GE(w.counters().port_updates, 1U);
+}
+
+TEST(Lockstep, RefusesABoardWithoutAPort) {
+  fw::Board b = phantom();
+  b.port.enabled = false;
+  LockstepWorld w;
+  std::string err;
+  EXPECT_FALSE(w.init(b, {}, err));
+  EXPECT_NE(err.find("port"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace sonoservo::world
