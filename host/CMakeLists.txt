@@ -60,7 +60,8 @@ if(TARGET sonoservo_sim_modbus)
 endif()
 
 # `experiment`: the servoing paper's experiments on the lock-step world (src/world/).
-target_sources(sonoservo_host PRIVATE src/cli/experiment_cmd.cpp src/report/svg_plot.cpp)
-target_link_libraries(sonoservo_host PRIVATE sonoservo_world sonoservo_board)
-set_property(SOURCE src/cli/experiment_cmd.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+target_sources(sonoservo_host PRIVATE src/cli/experiment_cmd.cpp src/report/svg_plot.cpp
+               src/cli/track_live.cpp src/cli/sim_world.cpp)
+target_link_libraries(sonoservo_host PRIVATE sonoservo_world sonoservo_board sonoservo_igtl)
+set_property(SOURCE src/cli/experiment_cmd.cpp src/cli/sim_world.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              SONOSERVO_PORT_BOARD="${PROJECT_SOURCE_DIR}/boards/phantom_premium_1_5.yaml")

@@ -16,6 +16,7 @@ target_link_libraries(sonoservo_protocol PUBLIC PkgConfig::SODIUM PRIVATE sonose
 add_library(sonoservo_protocol_io STATIC
   io/src/errno_text.cpp
   io/src/keyfile.cpp
+  io/src/sim_truth.cpp
   io/src/udp.cpp)
 target_include_directories(sonoservo_protocol_io PUBLIC io/include)
 target_link_libraries(sonoservo_protocol_io PUBLIC sonoservo_protocol PRIVATE sonoservo_flags)

@@ -124,6 +124,14 @@ add_test(NAME integration.console
           $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl> ${PROJECT_SOURCE_DIR}/boards)
 set_tests_properties(integration.console PROPERTIES TIMEOUT 90)
 
+# `sonoservo sim world` + `sonoservo track live`: three processes (controller, simulated scanner
+# over OpenIGTLink, tracker) servo to image targets; the tracker killed mid-motion leaves the
+# controller's watchdogs to hold, then stop.
+add_test(NAME integration.track_live
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_live_test.sh
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl>)
+set_tests_properties(integration.track_live PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
+
 # The joint buses across processes: the demo over CANopen (SLCAN pty) and Modbus TCP, then every
 # injected fault of `sonoservo sim drives` against the controller's documented reaction.
 add_test(NAME integration.bus_demo
@@ -201,3 +209,11 @@ endif()
 # `sonoservo console` (host/src/cli/console_*): menu grammar, sentences, accuracy statistics.
 sonoservo_test(test_console host/cli/test_console.cpp)
 target_link_libraries(test_console PRIVATE sonoservo_host)
+
+# The simulation-truth shared-memory file (protocol_io/sim_truth.hpp), and the real controller
+# publishing its simulated plant through it (--sim-truth).
+sonoservo_test(test_sim_truth protocol/io/test_sim_truth.cpp)
+target_link_libraries(test_sim_truth PRIVATE sonoservo_protocol_io)
+target_compile_definitions(test_sim_truth PRIVATE SONOSERVO_CTL_BIN="$<TARGET_FILE:sonoservo-ctl>"
+  SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
+add_dependencies(test_sim_truth sonoservo-ctl)

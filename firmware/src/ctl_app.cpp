@@ -77,6 +77,12 @@ int run_controller(const CtlOptions& opt) {
                  "sonoservo-ctl: --modbus needs the Modbus bus (board bus or --bus modbus)\n");
     return 2;
   }
+  if (!opt.sim_truth_path.empty() && board.bus != BusType::kSim) {
+    std::fprintf(stderr,
+                 "sonoservo-ctl: --sim-truth needs the simulated joints (--bus sim or a board "
+                 "with bus: sim): real drives have no true state to publish\n");
+    return 2;
+  }
   if (opt.overrun_limit > 0)
     board.overrun.max_consecutive = static_cast<std::uint32_t>(opt.overrun_limit);
   CtlLoopConfig lcfg;
@@ -115,6 +121,17 @@ int run_controller(const CtlOptions& opt) {
                  "safety.force_threshold_n\n",
                  std::string(board.name.view()).c_str());
     return 2;
+  }
+  if (!opt.sim_truth_path.empty()) {
+    if (!loop.open_sim_truth(opt.sim_truth_path, error)) {
+      std::fprintf(stderr, "sonoservo-ctl: --sim-truth: %s\n", error.c_str());
+      return 1;
+    }
+    if (!loop.sim_truth().on_tmpfs())
+      std::fprintf(stderr,
+                   "sonoservo-ctl: warning: --sim-truth %s is not on a tmpfs (e.g. /dev/shm): "
+                   "the loop may take page faults when the kernel writes it back\n",
+                   opt.sim_truth_path.c_str());
   }
   ControllerLink& link = loop.link();
   // The telemetry thread starts before the real-time set-up, so it is created SCHED_OTHER and

@@ -28,6 +28,7 @@ struct CtlOptions {
   std::string can_spec;             ///< --can: CAN adapter, overrides the board's canopen section
   std::string can_log;              ///< --can-log: candump -l log of every CAN frame
   std::string modbus;               ///< --modbus: HOST:PORT or tty, overrides the board's
+  std::string sim_truth_path;       ///< --sim-truth: shared-memory file of the plant's truth
 };
 
 /// Runs the controller until signalled or `duration_s` passes. Returns a process exit code.

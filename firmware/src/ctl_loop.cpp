@@ -137,6 +137,31 @@ void CtlLoop::attach_telemetry(telemetry::TelemetryWriter& writer, double sample
   decimator_ = telemetry::Decimator(sample_hz, board_.period_ns);
 }
 
+bool CtlLoop::open_sim_truth(const std::string& path, std::string& error) {
+  if (bus_stack_.sim() == nullptr) {
+    error = "--sim-truth needs the simulated joints (--bus sim or a board with bus: sim), not ";
+    error.append(bus_stack_.description());
+    return false;
+  }
+  return truth_.open(path, board_.id, error);
+}
+
+void CtlLoop::publish_truth(std::int64_t now_ns) {
+  const SimJoints& plant = bus_stack_.sim()->plant();
+  protocol_io::SimTruthSample s;
+  // Each cycle advances the plant by the time since the previous one, starting one period
+  // ahead, so after advance() it stands at the cycle's time plus one period.
+  s.time_ns = now_ns + board_.period_ns;
+  s.cycle = cycle_index_;
+  const std::size_t n = std::min(plant.n_joints(), protocol_io::kSimTruthMaxJoints);
+  s.n_joints = static_cast<std::uint32_t>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.position[i] = plant.true_position(i);
+    s.velocity[i] = plant.true_velocity(i);
+  }
+  truth_.publish(s);
+}
+
 void CtlLoop::emit_sample(std::int64_t now_ns, bool overrun, std::int64_t wake_latency_ns) {
   telemetry::CycleSample s;
   s.time_ns = now_ns;
@@ -206,6 +231,7 @@ void CtlLoop::cycle(std::int64_t now_ns, bool overrun, std::int64_t wake_latency
   bus.end_cycle(now_ns);
   // The simulated plant moves by the same time (a real bus's drives move by themselves).
   bus.advance(dt_ns);
+  if (truth_.is_open()) publish_truth(now_ns);
   link_.endpoint().set_status(static_cast<std::uint8_t>(controller_->mode()));
   report_faults(now_ns);
   if (now_ns >= next_state_ns_) {

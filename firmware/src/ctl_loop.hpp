@@ -16,6 +16,7 @@
 #include "inputs/io/input_set.hpp"
 #include "kinematics/factory.hpp"
 #include "link/controller_link.hpp"
+#include "sonoservo/protocol_io/sim_truth.hpp"
 #include "telemetry/decimator.hpp"
 #include "telemetry/telemetry_writer.hpp"
 
@@ -45,6 +46,13 @@ class CtlLoop {
   /// Sends log events and (at `sample_hz`) cycle samples to `writer`, which must outlive the
   /// loop. Pushing only copies into the writer's rings: no allocation, no lock, no system call.
   void attach_telemetry(telemetry::TelemetryWriter& writer, double sample_hz);
+  /// Start-up (allocates, system calls): publishes the simulated plant's true joint state to the
+  /// shared-memory file `path` every cycle from now on (protocol_io/sim_truth.hpp), for a
+  /// simulator in another process. False with a sentence when the bus is not the simulated one
+  /// or the file cannot be created. Publishing in the cycle is wait-free, no allocation, no
+  /// system call.
+  bool open_sim_truth(const std::string& path, std::string& error);
+  [[nodiscard]] const protocol_io::SimTruthWriter& sim_truth() const { return truth_; }
 
   /// The force and e-stop sources; add them (InputSet::add) before the first cycle.
   [[nodiscard]] inputs::InputSet& inputs() { return inputs_; }
@@ -72,6 +80,7 @@ class CtlLoop {
   }
   void emit_sample(std::int64_t now_ns, bool overrun, std::int64_t wake_latency_ns);
   ExternalInputs poll_inputs(std::int64_t now_ns);
+  void publish_truth(std::int64_t now_ns);
 
   // Ordered to keep padding small (clang-analyzer's optimal order); no member's initialiser
   // reads another member.
@@ -97,6 +106,7 @@ class CtlLoop {
   std::uint32_t reported_faults_ = 0;
   std::uint32_t consecutive_overruns_ = 0;
   telemetry::Decimator decimator_{0.0, 1};
+  protocol_io::SimTruthWriter truth_;
   bool started_ = false;
 };
 

@@ -65,6 +65,10 @@ int run(int argc, char** argv) {
   app.add_option("--modbus", opt.modbus,
                  "Modbus server, overriding the board's modbus section: HOST:PORT (TCP) or a tty "
                  "path (RTU)");
+  app.add_option("--sim-truth", opt.sim_truth_path,
+                 "simulated joints only: publish the plant's true joint positions and velocities "
+                 "every cycle to this shared-memory file (best on a tmpfs, e.g. "
+                 "/dev/shm/NAME), for `sonoservo sim world`; removed at exit (docs/controller.md)");
   // Like CLI11_PARSE, but every bad command line exits 2 (the project's "bad option" code;
   // CLI11's own codes are 100+), --help and --version 0.
   try {

@@ -10,8 +10,10 @@
 #include "cli/keygen.hpp"
 #include "cli/sim_drives.hpp"
 #include "cli/sim_volume.hpp"
+#include "cli/sim_world.hpp"
 #include "cli/track_accuracy.hpp"
 #include "cli/track_file.hpp"
+#include "cli/track_live.hpp"
 #include "sim/ft_sim.hpp"
 
 namespace {
@@ -226,6 +228,10 @@ int run(int argc, char** argv) {
 
   sonoservo::host::CalibOptions calib_opt;
   auto* calib = sonoservo::host::add_calib_command(app, calib_opt);
+  sonoservo::host::TrackLiveOptions live_opt;
+  auto* live = sonoservo::host::add_track_live_command(*track, live_opt);
+  sonoservo::host::SimWorldOptions world_opt;
+  auto* world = sonoservo::host::add_sim_world_command(*sim, world_opt);
   sonoservo::host::ExperimentCmdOptions exp_opt;
   auto* experiment = sonoservo::host::add_experiment_command(app, exp_opt);
   sonoservo::host::ConsoleOptions console_opt;
@@ -250,6 +256,8 @@ int run(int argc, char** argv) {
   if (acc->parsed()) return sonoservo::host::run_track_accuracy(acc_opt);
   if (tfl->parsed()) return sonoservo::host::run_track_file(file_opt);
   if (calib->parsed()) return sonoservo::host::run_calib(calib_opt);
+  if (live->parsed()) return sonoservo::host::run_track_live(live_opt);
+  if (world->parsed()) return sonoservo::host::run_sim_world(world_opt);
   if (experiment->parsed()) return sonoservo::host::run_experiment(exp_opt);
   if (console->parsed()) return sonoservo::host::run_console(console_opt);
   return 2;

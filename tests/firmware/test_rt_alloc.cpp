@@ -2,7 +2,8 @@
 // free, calloc, realloc and every operator new/delete are interposed and counted, on the loop's
 // thread, while 10 000 cycles run with goal and heartbeat traffic from a host over real loopback
 // UDP, a force sensor streaming RDT records over UDP, and the telemetry writer thread taking a
-// sample of every cycle and the events. (The writer thread itself may allocate: it formats
+// sample of every cycle and the events, and the simulated plant's truth published to a
+// shared-memory file every cycle (--sim-truth). (The writer thread itself may allocate: it formats
 // text; it is not counted.) Not built with sanitizers: they interpose the allocator themselves.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -111,6 +112,13 @@ TEST(RtAlloc, NoAllocationOrPageFaultIn10000CyclesWithTraffic) {
   telemetry::TelemetryWriter writer(tcfg);
   ASSERT_TRUE(writer.open(err) && writer.start(err)) << err;
   loop.attach_telemetry(writer, 1000.0);  // every cycle
+  // --sim-truth: the plant's true state published every cycle (on a tmpfs where there is one).
+  const std::string truth_path =
+      (std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm") : dir) /
+      ("sonoservo_rt_alloc_truth_" + std::to_string(::getpid()));
+  ASSERT_TRUE(loop.open_sim_truth(truth_path, err)) << err;
+  protocol_io::SimTruthReader truth;
+  ASSERT_TRUE(truth.open(truth_path, err)) << err;
 
   // Warm-up (not counted): open the session, start up, follow.
   std::int64_t t = 1'000 * kMs;
@@ -146,6 +154,7 @@ TEST(RtAlloc, NoAllocationOrPageFaultIn10000CyclesWithTraffic) {
   const std::uint64_t accepted_before = loop.link().endpoint().counters().rx_accepted;
   const std::uint64_t states_before = host.states;
 
+  const std::uint64_t published_before = loop.sim_truth().published();
   const long faults_before = minor_faults_now();
   test::alloc_count_start();
   run(10'000, goal_id);
@@ -163,6 +172,15 @@ TEST(RtAlloc, NoAllocationOrPageFaultIn10000CyclesWithTraffic) {
   EXPECT_TRUE(loop.inputs().sample().force_valid);
   EXPECT_NEAR(loop.inputs().sample().force_n, 0.2, 1e-9);
   EXPECT_EQ(loop.controller().faults(), 0U);
+  // The truth was published every cycle and is the plant's (the loop ran on the simulated bus).
+  EXPECT_EQ(loop.sim_truth().published() - published_before, 10'000U);
+  protocol_io::SimTruthSample ts_truth;
+  ASSERT_TRUE(truth.read(ts_truth));
+  EXPECT_EQ(ts_truth.cycle, loop.stats().snapshot().cycles);
+  EXPECT_EQ(ts_truth.time_ns, t + board.period_ns);
+  ASSERT_EQ(ts_truth.n_joints, board.n_joints);
+  for (std::size_t j = 0; j < board.n_joints; ++j)
+    EXPECT_EQ(ts_truth.position[j], loop.sim_bus()->plant().true_position(j)) << j;
   const telemetry::TelemetryStats ts = writer.stop();
   EXPECT_GE(ts.samples_written + ts.samples_dropped, 11'150U);
   EXPECT_GE(ts.events_written, 2U);  // the accepted commands

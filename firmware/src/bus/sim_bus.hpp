@@ -24,6 +24,7 @@ class SimBus final : public JointBus {
 
   /// The plant, for fault injection and ground truth in tests.
   [[nodiscard]] SimJoints& plant() { return sim_; }
+  [[nodiscard]] const SimJoints& plant() const { return sim_; }
 
  private:
   std::size_t n_;

@@ -221,6 +221,8 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCmdOptions& opt) {
   c->add_option("--out", opt.out_dir, "write NAME.md, SVG plots and CSV logs here");
   c->add_option("--board", opt.board, "board file (a port robot with simulation)");
   c->add_option("--seed", opt.seed, "simulation seed");
+  c->add_option("--subrays", opt.subrays, "simulated scanner sub-rays per voxel column (1-8)")
+      ->check(CLI::Range(1, 8));
   c->add_flag("--quick", opt.quick, "short holds and few steps: a smoke run, not the figures");
   c->add_flag("--require-targets", opt.require_targets, "exit 1 when a target is missed");
   c->add_flag("--quiet", opt.quiet, "print nothing but errors");
@@ -237,6 +239,7 @@ int run_experiment(const ExperimentCmdOptions& opt) {
   }
   world::ExperimentOptions eo;
   eo.world.seed = opt.seed;
+  eo.world.subrays = opt.subrays;
   if (opt.quick) {
     eo.settle_s = 3.0;
     eo.hold_s = 2.0;

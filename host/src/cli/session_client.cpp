@@ -98,10 +98,12 @@ std::optional<Reason> SessionClient::command(CommandCode code, std::span<const f
   return refused_;
 }
 
-bool SessionClient::goal(const std::array<float, 3>& p, bool valid) {
+bool SessionClient::goal(const std::array<float, 3>& p, bool valid, float speed_limit_mm_s,
+                         std::int64_t sample_time_ns) {
   Goal g;
   g.goal_id = ++goal_id_;
-  g.sample_time_ns = session_now_ns();
+  g.sample_time_ns = sample_time_ns != 0 ? sample_time_ns : session_now_ns();
+  g.speed_limit_mm_s = speed_limit_mm_s;
   g.target_valid = valid;
   g.position_mm = p;
   return link_.send(g, session_now_ns()).ok();

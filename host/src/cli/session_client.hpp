@@ -33,8 +33,13 @@ class SessionClient {
   /// nullopt on timeout.
   std::optional<protocol::Reason> command(protocol::CommandCode code,
                                           std::span<const float> args = {});
-  /// Sends one GOAL [mm, robot base frame]; false when it could not be sent.
-  bool goal(const std::array<float, 3>& p, bool valid);
+  /// Sends one GOAL [mm, robot base frame] with an optional speed limit [mm/s] (0: the
+  /// board's) and the time of the image it came from [ns, session clock] (0: now); false when
+  /// it could not be sent.
+  bool goal(const std::array<float, 3>& p, bool valid, float speed_limit_mm_s = 0.F,
+            std::int64_t sample_time_ns = 0);
+  /// Id of the last GOAL sent (0 before the first).
+  [[nodiscard]] std::uint32_t last_goal_id() const { return goal_id_; }
   /// True when fault `f` is active in the latest STATE.
   [[nodiscard]] bool has_fault(protocol::FaultCode f) const {
     return (state.active_faults & (1U << static_cast<unsigned>(f))) != 0;
