@@ -64,4 +64,5 @@ target_sources(sonoservo_host PRIVATE src/cli/experiment_cmd.cpp src/report/svg_
                src/cli/track_live.cpp src/cli/sim_world.cpp)
 target_link_libraries(sonoservo_host PRIVATE sonoservo_world sonoservo_board sonoservo_igtl)
 set_property(SOURCE src/cli/experiment_cmd.cpp src/cli/sim_world.cpp APPEND PROPERTY COMPILE_DEFINITIONS
-             SONOSERVO_PORT_BOARD="${PROJECT_SOURCE_DIR}/boards/phantom_premium_1_5.yaml")
+             SONOSERVO_PORT_BOARD="${PROJECT_SOURCE_DIR}/boards/phantom_premium_1_5.yaml"
+             SONOSERVO_ARM_BOARD="${PROJECT_SOURCE_DIR}/boards/arm5.yaml")

@@ -217,3 +217,7 @@ target_link_libraries(test_sim_truth PRIVATE sonoservo_protocol_io)
 target_compile_definitions(test_sim_truth PRIVATE SONOSERVO_CTL_BIN="$<TARGET_FILE:sonoservo-ctl>"
   SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
 add_dependencies(test_sim_truth sonoservo-ctl)
+
+# Report plots (host/src/report): SVG structure, skipped points, escaping.
+sonoservo_test(test_report host/report/test_svg_plot.cpp)
+target_link_libraries(test_report PRIVATE sonoservo_host)

@@ -11,10 +11,14 @@
 #include "board/board_loader.hpp"
 #include "report/svg_plot.hpp"
 #include "world/experiments.hpp"
+#include "world/following.hpp"
 #include "world/world_geometry.hpp"
 
 #ifndef SONOSERVO_PORT_BOARD
 #define SONOSERVO_PORT_BOARD "boards/phantom_premium_1_5.yaml"
+#endif
+#ifndef SONOSERVO_ARM_BOARD
+#define SONOSERVO_ARM_BOARD "boards/arm5.yaml"
 #endif
 
 namespace sonoservo::host {
@@ -34,6 +38,7 @@ constexpr double kMeanErrorTargetMm = 0.5;
 constexpr double kSdTargetMm = 0.3;
 constexpr double kOvershootTargetMm = 0.5;
 constexpr double kPortTargetMm = 1.0;
+constexpr double kFollowingTargetMm = 1.0;
 
 struct Out {
   std::string md;   // the Markdown report
@@ -193,6 +198,34 @@ void port(const ExperimentReport& r, Out& o, report::Plot& plot) {
       "blamed on the port).");
 }
 
+void following(const world::FollowingResult& r, const world::FollowingOptions& fo, Out& o,
+               report::Plot& plot) {
+  o.line("### Probe following (the report's T_GOAL chain, 5-DOF arm)");
+  o.line("");
+  o.line(
+      "| probe speed mm/s | tracker | RMS error mm | mean mm | max mm | frames seen | held "
+      "while occluded (motion mm) |");
+  o.line("|---|---|---|---|---|---|---|");
+  const bool ok = r.rms_mm <= kFollowingTargetMm;
+  o.met = o.met && ok;
+  o.line("| " + f2(fo.speed_mm_s) + " | " + f2(fo.tracker_rate_hz) + " Hz, " +
+         f2(fo.tracker_point_rms_mm) + " mm RMS | " + f2(r.rms_mm) + " | " + f2(r.mean_mm) + " | " +
+         f2(r.max_mm) + " | " + std::to_string(r.visible_frames) + " of " +
+         std::to_string(r.frames) + " | " + f2(r.moved_while_occluded_mm) +
+         (ok ? " |" : " **missed** |"));
+  o.line("");
+  o.line(
+      "Position only: the controller does not control orientation, so on the 5-DOF arm the "
+      "probe's roll about its axis is dropped. Target ≤ 1 mm RMS (report: about 5 mm).");
+  plot = {"Probe following error over time", "time [s]", "[mm]", {}, 640, 400};
+  report::Series e{"|robot probe − goal| [mm]", {}, {}, false};
+  for (const world::FollowingSample& x : r.log) {
+    e.x.push_back(x.t_s);
+    e.y.push_back((x.actual_mm - x.desired_mm).norm());
+  }
+  plot.series.push_back(std::move(e));
+}
+
 report::Plot trajectory_plot(const std::vector<world::Sample>& log, int d, const char* title) {
   report::Plot p{title, "time [s]", "position in the image [mm]", {}, 640, 400};
   const char* names[3] = {"x", "y", "z (depth)"};
@@ -215,9 +248,9 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCmdOptions& opt) {
   auto* c = app.add_subcommand(
       "experiment",
       "the servoing paper's experiments in lock-step simulated time (docs/experiments.md)");
-  c->add_option("name", opt.name, "table1, rotation, velocity, port or all")
+  c->add_option("name", opt.name, "table1, rotation, velocity, port, following or all")
       ->required()
-      ->check(CLI::IsMember({"table1", "rotation", "velocity", "port", "all"}));
+      ->check(CLI::IsMember({"table1", "rotation", "velocity", "port", "following", "all"}));
   c->add_option("--out", opt.out_dir, "write NAME.md, SVG plots and CSV logs here");
   c->add_option("--board", opt.board, "board file (a port robot with simulation)");
   c->add_option("--seed", opt.seed, "simulation seed");
@@ -241,7 +274,7 @@ int run_experiment(const ExperimentCmdOptions& opt) {
   eo.world.seed = opt.seed;
   eo.world.subrays = opt.subrays;
   if (opt.quick) {
-    eo.settle_s = 3.0;
+    eo.settle_s = 5.0;
     eo.hold_s = 2.0;
     eo.rotation_steps = 4;
     eo.speeds_mm_s = {5.0, 10.0};
@@ -307,6 +340,27 @@ int run_experiment(const ExperimentCmdOptions& opt) {
       if (pr.port_estimate_error_mm >= 0.0)
         csvs.emplace_back("port_online", samples_csv(pr.log, d));
     }
+    o.line("");
+  }
+  if (all || opt.name == "following") {
+    fw::Board arm;
+    if (!fw::load_board(SONOSERVO_ARM_BOARD, arm, error)) {
+      std::fprintf(stderr, "sonoservo experiment: %s\n", error.c_str());
+      return 1;
+    }
+    world::FollowingOptions fo;
+    fo.seed = opt.seed;
+    fo.occlude_from_s = opt.quick ? 6.0 : 20.0;
+    fo.occlude_to_s = opt.quick ? 8.0 : 22.0;
+    fo.duration_s = opt.quick ? 12.0 : 40.0;
+    const world::FollowingResult r = world::run_following(arm, fo);
+    if (!r.error.empty()) {
+      std::fprintf(stderr, "sonoservo experiment: %s\n", r.error.c_str());
+      return 1;
+    }
+    report::Plot p;
+    following(r, fo, o, p);
+    plots.emplace_back("following", p);
     o.line("");
   }
   o.line(o.met ? "All targets met." : "Some targets were missed (marked **missed**).");

@@ -17,7 +17,7 @@ struct ExperimentCmdOptions {
   std::string out_dir;  ///< report directory (empty: print only)
   std::string board;    ///< board file (default: the PHANToM Premium 1.5)
   std::uint64_t seed = 1;
-  int subrays = 1;               ///< simulator partial-volume sub-rays (3: its default quality)
+  int subrays = 3;               ///< simulator partial-volume sub-rays (3: its default quality)
   bool quick = false;            ///< shorter holds and fewer steps (a smoke run, not the figures)
   bool require_targets = false;  ///< exit 1 when a target of the issue is missed
   bool quiet = false;

@@ -99,3 +99,54 @@ TEST(Lockstep, RefusesABoardWithoutAPort) {
 
 }  // namespace
 }  // namespace sonoservo::world
+
+#include "world/following.hpp"
+
+namespace sonoservo::world {
+namespace {
+
+fw::Board arm5() {
+  fw::Board b;
+  std::string err;
+  EXPECT_TRUE(fw::load_board(SONOSERVO_BOARDS_DIR "/arm5.yaml", b, err)) << err;
+  return b;
+}
+
+TEST(Following, RobotProbeFollowsTheFreehandProbeWithinAMillimetre) {
+  FollowingOptions o;
+  o.duration_s = 20.0;
+  o.seed = 1;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(o.seed));
+  const FollowingResult r = run_following(arm5(), o);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  std::printf("rms %.3f mean %.3f max %.3f mm, %zu of %zu frames visible, %llu refused\n", r.rms_mm,
+              r.mean_mm, r.max_mm, r.visible_frames, r.frames,
+              static_cast<unsigned long long>(r.goals_refused));
+  EXPECT_EQ(r.visible_frames, r.frames);
+  EXPECT_LT(r.rms_mm, 1.0);
+  EXPECT_EQ(r.goals_refused, 0U);
+}
+
+TEST(Following, OccludedMarkerHoldsTheRobot) {
+  FollowingOptions o;
+  o.duration_s = 9.0;
+  o.occlude_from_s = 4.0;
+  o.occlude_to_s = 6.0;
+  const FollowingResult r = run_following(arm5(), o);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  std::printf("moved %.3f mm while occluded; rms %.3f mm outside it\n", r.moved_while_occluded_mm,
+              r.rms_mm);
+  EXPECT_LT(r.visible_frames, r.frames);
+  EXPECT_LT(r.moved_while_occluded_mm, 0.1);
+  EXPECT_LT(r.rms_mm, 1.5);  // and it catches up afterwards
+}
+
+TEST(Following, RefusesAPortRobot) {
+  fw::Board b;
+  std::string err;
+  ASSERT_TRUE(fw::load_board(SONOSERVO_BOARDS_DIR "/phantom_premium_1_5.yaml", b, err)) << err;
+  EXPECT_FALSE(run_following(b, {}).error.empty());
+}
+
+}  // namespace
+}  // namespace sonoservo::world
