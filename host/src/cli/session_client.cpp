@@ -17,6 +17,12 @@ std::int64_t session_now_ns() {
       .count();
 }
 
+std::int64_t wall_clock_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 void SessionClient::say(const char* fmt, ...) const {
   if (quiet_) return;
   va_list ap;

@@ -16,6 +16,8 @@ namespace sonoservo::host {
 
 /// Monotonic time [ns] (steady_clock), the clock the session stamps frames with.
 std::int64_t session_now_ns();
+/// Wall-clock time [ns since the Unix epoch] (system_clock): OpenIGTLink timestamps.
+std::int64_t wall_clock_ns();
 
 /// Pumps the link and keeps what a scripted host needs to know: the latest STATE, ACK/NACK of
 /// the command in flight, fault events. Prints refusals and raised faults unless quiet.

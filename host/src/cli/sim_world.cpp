@@ -14,6 +14,7 @@
 #include "board/board_loader.hpp"
 #include "calib/frame_graph.hpp"
 #include "calib/frame_yaml.hpp"
+#include "cli/session_client.hpp"
 #include "cli/spawn.hpp"
 #include "igtl/server.hpp"
 #include "sonoservo/protocol/mac.hpp"
@@ -33,12 +34,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int /*sig*/) {
   g_stop.store(true);
-}
-
-std::int64_t realtime_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 bool write_text(const std::string& path, const std::string& text) {
@@ -209,7 +204,7 @@ int run_sim_world(const SimWorldOptions& opt) {
       const auto a = std::chrono::steady_clock::now();
       scanner.scan(q, opt.seed * 1'000'003ULL + frame, vol);
       // Stamped when the volume exists (a scanner stamps its acquisition, not our render cost).
-      const std::int64_t stamp = realtime_ns();
+      const std::int64_t stamp = wall_clock_ns();
       const auto b = std::chrono::steady_clock::now();
       server.send_image("Image", vol, Eigen::Isometry3d::Identity(), stamp);
       const auto c = std::chrono::steady_clock::now();

@@ -46,12 +46,6 @@ void on_signal(int /*sig*/) {
   g_stop.store(true);
 }
 
-std::int64_t realtime_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 int fail(const std::string& msg, int code = 1) {
   std::fprintf(stderr, "sonoservo track live: %s\n", msg.c_str());
   return code;
@@ -289,7 +283,7 @@ int run_track_live(const TrackLiveOptions& opt) {
       if (!opt.quiet) std::printf("OpenIGTLink: %s; retrying\n", error.c_str());
     }
   }
-  const std::int64_t rt_minus_mono = realtime_ns() - session_now_ns();
+  const std::int64_t rt_minus_mono = wall_clock_ns() - session_now_ns();
   std::thread acq([&] {
     std::vector<igtl::Message> inbox;
     VolumeIn v;
@@ -342,9 +336,9 @@ int run_track_live(const TrackLiveOptions& opt) {
       }
       if (p && p->valid) {
         if (server) {
-          server->send_transform("InstrumentToImage", p->T_i_m, realtime_ns());
+          server->send_transform("InstrumentToImage", p->T_i_m, wall_clock_ns());
         } else {
-          client->send_transform("InstrumentToImage", p->T_i_m, realtime_ns());
+          client->send_transform("InstrumentToImage", p->T_i_m, wall_clock_ns());
         }
       }
       const igtl::Counters& c = server ? server->counters() : client->counters();

@@ -10,15 +10,7 @@
 #include "igtl/tcp.hpp"
 
 namespace sonoservo::igtl {
-namespace {
-
-std::int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-}  // namespace
+using tcp::now_ms;
 
 Client::Client(const Limits& limits, const Reconnect& reconnect)
     : limits_(limits), reconnect_(reconnect), backoff_ms_(reconnect.initial_backoff_ms) {}

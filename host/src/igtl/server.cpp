@@ -10,15 +10,7 @@
 #include "igtl/tcp.hpp"
 
 namespace sonoservo::igtl {
-namespace {
-
-std::int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-}  // namespace
+using tcp::now_ms;
 
 Server::Server(const Limits& limits, std::size_t max_clients)
     : limits_(limits), max_clients_(max_clients) {}

@@ -3,6 +3,7 @@
 // MSG_NOSIGNAL and cannot tell a timeout from a closed peer, so the endpoints keep their own.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "sonoservo/protocol_io/udp.hpp"
@@ -25,5 +26,7 @@ bool connect_finish(int fd, std::string& error);
 
 /// Closes `fd` if it is open and sets it to -1.
 void close_fd(int& fd);
+/// Monotonic time [ms] (steady_clock), for the endpoints' timeouts and backoff.
+std::int64_t now_ms();
 
 }  // namespace sonoservo::igtl::tcp
