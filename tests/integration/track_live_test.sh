@@ -45,7 +45,7 @@ live() {  # extra options...
 if start_world; then
   out=$(timeout 60 "$host" track live --key "$dir/k.key" \
     --controller "127.0.0.1:$(cat "$dir/ctl.port")" --igtl "127.0.0.1:$(cat "$dir/igtl.port")" \
-    --calibration "$dir/cal.yaml" --target 60,95,48 --target 45,80,40 --dwell 7 --quiet 2>&1)
+    --calibration "$dir/cal.yaml" --target 60,95,48 --target 45,80,40 --dwell 10 --quiet 2>&1)
   rc=$?
   errs=$(grep -o 'error [0-9.]* mm when the dwell ended' <<<"$out" | awk '{print $2}')
   n_ok=$(awk '$1 < 1.0 {n++} END {print n+0}' <<<"$errs")

@@ -107,15 +107,24 @@ int run_sim_world(const SimWorldOptions& opt) {
   const std::filesystem::path dir(tmpl);
   struct Cleanup {
     std::filesystem::path d;
+    std::string truth;  // set below; removed too if the controller could not remove it
     ~Cleanup() {
       std::error_code ec;
       std::filesystem::remove_all(d, ec);
+      if (!truth.empty()) std::filesystem::remove(truth, ec);
     }
-  } cleanup{dir};
-  const std::string truth_path = (dir / "truth").string();
+  } cleanup{dir, {}};
+  std::error_code ec;
+  // The truth file on a tmpfs where there is one, so the controller's writes never cause page
+  // faults from writeback (the controller warns otherwise).
+  std::string truth_path = (dir / "truth").string();
+  if (std::filesystem::is_directory("/dev/shm", ec)) {
+    truth_path = "/dev/shm/";
+    truth_path.append(dir.filename().string()).append("-truth");
+  }
+  cleanup.truth = truth_path;
   const std::string port_path =
       opt.ctl_port_file.empty() ? (dir / "port").string() : opt.ctl_port_file;
-  std::error_code ec;
   std::filesystem::remove(port_path, ec);
 
   // The registration a bench calibration would give.
@@ -206,7 +215,9 @@ int run_sim_world(const SimWorldOptions& opt) {
       // Stamped when the volume exists (a scanner stamps its acquisition, not our render cost).
       const std::int64_t stamp = wall_clock_ns();
       const auto b = std::chrono::steady_clock::now();
-      server.send_image("Image", vol, Eigen::Isometry3d::Identity(), stamp);
+      // Packing a 4.5 MB IMAGE costs ~18 ms: only when someone listens.
+      if (server.clients() > 0)
+        server.send_image("Image", vol, Eigen::Isometry3d::Identity(), stamp);
       const auto c = std::chrono::steady_clock::now();
       render_s += std::chrono::duration<double>(b - a).count();
       send_s += std::chrono::duration<double>(c - b).count();
