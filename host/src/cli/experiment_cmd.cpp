@@ -235,9 +235,11 @@ report::Plot trajectory_plot(const std::vector<world::Sample>& log, int d, const
     for (const world::Sample& x : log) {
       s.x.push_back(x.t_s);
       s.y.push_back(world::paper_from_image_point(x.true_tip_image, d)[k]);
+      t.x.push_back(x.t_s);
+      t.y.push_back(world::paper_from_image_point(x.target_image, d)[k]);
     }
     p.series.push_back(std::move(s));
-    (void)t;
+    p.series.push_back(std::move(t));
   }
   return p;
 }

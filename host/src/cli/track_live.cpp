@@ -51,6 +51,8 @@ int fail(const std::string& msg, int code = 1) {
   return code;
 }
 
+// For --igtl: the OpenIGTLink client resolves the host itself, so only the text is split here
+// (protocol_io::parse_endpoint resolves to an address, which the client cannot take).
 bool split_host_port(const std::string& s, std::string& host, int& port) {
   const auto colon = s.rfind(':');
   if (colon == std::string::npos || colon == 0) return false;
@@ -180,10 +182,9 @@ int run_track_live(const TrackLiveOptions& opt) {
     return fail(error);
   }
   if (targets.empty()) return fail("no target: give --target x,y,z or --targets-file", 2);
-  std::string ctl_host;
-  int ctl_port = 0;
-  if (!split_host_port(opt.controller, ctl_host, ctl_port)) {
-    return fail("--controller: expected HOST:PORT, got '" + opt.controller + "'", 2);
+  protocol_io::Address addr;
+  if (!protocol_io::parse_endpoint(opt.controller, protocol::kDefaultPort, addr, error)) {
+    return fail("--controller: expected HOST:PORT: " + error, 2);
   }
   std::string igtl_host;
   int igtl_port = 0;
@@ -214,12 +215,8 @@ int run_track_live(const TrackLiveOptions& opt) {
   if (!protocol_io::load_key_file(opt.key, key, error)) return fail(error);
 
   // The controller session.
-  protocol_io::Address addr;
   HostLink link(key, protocol::EndpointConfig{});
-  if (!protocol_io::resolve(ctl_host, static_cast<std::uint16_t>(ctl_port), addr, error) ||
-      !link.open(addr, error)) {
-    return fail(error);
-  }
+  if (!link.open(addr, error)) return fail(error);
   SessionClient s(link, opt.quiet);
   if (!s.wait_for([&link] { return link.endpoint().established(); }, 3.0) ||
       !s.wait_for([&s] { return s.states > 0; }, 2.0)) {

@@ -106,7 +106,6 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
 
   // The set-up, built around the robot probe's start pose E0 (tool point = robot probe tip G).
   const Iso T_B_E0 = pose(kin->forward(true_q()));
-  const Eigen::Vector3d down = T_B_E0.linear().col(2);  // the robot probe's axis
   // T_FR: the freehand probe tip F faces the robot probe across the phantom: R = F + D·n_F.
   const Iso T_F_R = [&] {
     Iso T = Iso::Identity();
@@ -148,7 +147,6 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     R.translation() += opt.amplitude_mm * (std::sin(w * t) * u + 0.5 * std::sin(2.0 * w * t) * v);
     return R;
   };
-  (void)down;
 
   // Robot history for T_BE at the frame's time, and the probe-velocity estimate.
   const auto frame_ns = static_cast<std::int64_t>(std::llround(1e9 / opt.tracker_rate_hz));

@@ -18,6 +18,7 @@
 #include "sim_us/scene.hpp"
 #include "sim_us/us_generator.hpp"
 #include "volume/volume.hpp"
+#include "world/sim_scanner.hpp"
 #include "world/world_geometry.hpp"
 
 namespace sonoservo::world {
@@ -186,20 +187,10 @@ struct LockstepWorld::Impl {  // NOLINT(clang-analyzer-optin.performance.Padding
     if (visible) {
       const Eigen::Isometry3d T_i_m =
           sim_us::pose_from_tip(tip_i, axis_i, theta, full_box, scene.instrument).T_i_m;
-      // The ROI: a cube of whole voxels around the last tracked marker centre, inside the image.
-      Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-      sim_us::ImagingParams params = imaging;
-      if (opt.roi_voxels > 0 && have_marker) {
-        for (int k = 0; k < 3; ++k) {
-          const auto n = static_cast<double>(imaging.dims[static_cast<std::size_t>(k)]);
-          const double sp = imaging.spacing_mm[k];
-          const double roi = std::min(n, static_cast<double>(opt.roi_voxels));
-          const double first =
-              std::clamp(std::round(marker_centre[k] / sp - roi / 2.0), 0.0, n - roi);
-          offset[k] = first * sp;
-          params.dims[static_cast<std::size_t>(k)] = static_cast<std::size_t>(roi);
-        }
-      }
+      // The ROI around the last tracked marker centre (the whole image until locked).
+      const Roi roi = roi_around(marker_centre, imaging, have_marker ? opt.roi_voxels : 0);
+      const sim_us::ImagingParams& params = roi.params;
+      const Eigen::Vector3d& offset = roi.offset_mm;
       scene.T_i_m = T_i_m;
       scene.T_i_m.translation() -= offset;
       const sim_us::GenerateResult g =
@@ -392,11 +383,7 @@ void LockstepWorld::set_instrument_visible(bool visible) {
   impl_->visible = visible;
 }
 void LockstepWorld::set_speed(double speed_mm_s) {
-  ServoOptions o = impl_->servo->options();
-  o.speed_mm_s = speed_mm_s;
-  const Eigen::Vector3d target = impl_->servo->target();
-  impl_->servo = std::make_unique<InstrumentServo>(o, impl_->T_r_i_est);
-  impl_->servo->set_target(target);
+  impl_->servo->set_speed(speed_mm_s);
 }
 
 void LockstepWorld::run_for(double seconds) {

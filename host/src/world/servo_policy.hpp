@@ -70,6 +70,8 @@ class InstrumentServo {
   [[nodiscard]] const Eigen::Vector3d& target() const { return target_; }
   [[nodiscard]] const ServoOptions& options() const { return opt_; }
   void set_registration(const Eigen::Isometry3d& T_r_i) { T_r_i_ = T_r_i; }
+  /// GOAL speed limit [mm/s] from now on (0: the board's).
+  void set_speed(double speed_mm_s) { opt_.speed_mm_s = speed_mm_s; }
 
  private:
   [[nodiscard]] Eigen::Vector3d carrot(const Eigen::Vector3d& tip_image_mm) const;

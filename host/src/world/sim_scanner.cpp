@@ -26,6 +26,23 @@ struct SimScanner::Impl {
   double theta = 0.0;
 };
 
+Roi roi_around(const Eigen::Vector3d& centre_mm, const sim_us::ImagingParams& full,
+               int roi_voxels) {
+  Roi r;
+  r.params = full;
+  for (int k = 0; k < 3; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    const auto n = static_cast<double>(full.dims[ku]);
+    const double side = roi_voxels > 0 ? std::min(n, static_cast<double>(roi_voxels)) : n;
+    const double f =
+        std::clamp(std::round(centre_mm[k] / full.spacing_mm[k] - side / 2.0), 0.0, n - side);
+    r.first[ku] = static_cast<std::size_t>(f);
+    r.params.dims[ku] = static_cast<std::size_t>(side);
+    r.offset_mm[k] = f * full.spacing_mm[k];
+  }
+  return r;
+}
+
 SimScanner::SimScanner() : impl_(std::make_unique<Impl>()) {}
 SimScanner::~SimScanner() = default;
 
@@ -92,22 +109,10 @@ ScanTruth SimScanner::scan(const fw::JointVector& q, std::uint64_t seed, volume:
   const Eigen::Isometry3d T_i_m =
       sim_us::pose_from_tip(t.tip_image_mm, t.axis_image, s.theta, box, s.scene.instrument).T_i_m;
   // The ROI: whole voxels around the true marker centre, inside the image.
-  const Eigen::Vector3d centre = T_i_m * Eigen::Vector3d(0.0, 0.0, 12.5);
-  sim_us::ImagingParams params = s.imaging;
-  std::array<std::size_t, 3> first{};
-  for (int k = 0; k < 3; ++k) {
-    const auto ku = static_cast<std::size_t>(k);
-    const auto n = static_cast<double>(s.imaging.dims[ku]);
-    const double roi =
-        s.opt.roi_voxels > 0 ? std::min(n, static_cast<double>(s.opt.roi_voxels)) : n;
-    const double f =
-        std::clamp(std::round(centre[k] / s.imaging.spacing_mm[k] - roi / 2.0), 0.0, n - roi);
-    first[ku] = static_cast<std::size_t>(f);
-    params.dims[ku] = static_cast<std::size_t>(roi);
-  }
-  const Eigen::Vector3d offset(static_cast<double>(first[0]) * s.imaging.spacing_mm[0],
-                               static_cast<double>(first[1]) * s.imaging.spacing_mm[1],
-                               static_cast<double>(first[2]) * s.imaging.spacing_mm[2]);
+  const Roi roi = roi_around(T_i_m * Eigen::Vector3d(0.0, 0.0, 12.5), s.imaging, s.opt.roi_voxels);
+  const sim_us::ImagingParams& params = roi.params;
+  const std::array<std::size_t, 3>& first = roi.first;
+  const Eigen::Vector3d& offset = roi.offset_mm;
   s.scene.T_i_m = T_i_m;
   s.scene.T_i_m.translation() -= offset;
   const sim_us::GenerateResult r = sim_us::generate(s.scene, params, seed, s.roi, s.ws);

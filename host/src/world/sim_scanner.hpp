@@ -6,11 +6,13 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 
 #include "board/board.hpp"
+#include "sim_us/us_generator.hpp"
 #include "volume/volume.hpp"
 
 namespace sonoservo::world {
@@ -26,6 +28,16 @@ struct ScannerOptions {
   /// The true port is the board's port minus this (the board then carries this error).
   Eigen::Vector3d port_error_mm = Eigen::Vector3d::Zero();
 };
+
+/// A cube of whole voxels, `roi_voxels` per side (clamped to the image), around `centre_mm`
+/// and inside the image: the sub-volume to render, where its voxel 0 lies in the full image.
+struct Roi {
+  sim_us::ImagingParams params;                         ///< the full params with the ROI's dims
+  std::array<std::size_t, 3> first{};                   ///< first voxel index per axis
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();  ///< first · spacing
+};
+/// roi_voxels ≤ 0: the whole image.
+Roi roi_around(const Eigen::Vector3d& centre_mm, const sim_us::ImagingParams& full, int roi_voxels);
 
 struct ScanTruth {
   bool ok = false;
