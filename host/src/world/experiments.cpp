@@ -110,9 +110,16 @@ ExperimentReport run_velocity(const fw::Board& board, const ExperimentOptions& o
   const Eigen::Vector3d to_i = image_point_from_paper(to_p, d);
   const Eigen::Vector3d u = (to_i - from_i).normalized();
   const double length = (to_i - from_i).norm();
+  std::vector<std::pair<double, double>> runs;  // speed, waypoint spacing
   for (double v : opt.speeds_mm_s) {
+    runs.emplace_back(v, 0.0);
+    if (opt.waypoints_mm > 0.0) runs.emplace_back(v, opt.waypoints_mm);
+  }
+  for (const auto& [v, spacing] : runs) {
     LockstepWorld w;
-    if (!start(w, board, opt.world, r.error)) return r;
+    WorldOptions wo = opt.world;
+    wo.servo.waypoint_spacing_mm = spacing;
+    if (!start(w, board, wo, r.error)) return r;
     w.set_target(from_i);
     w.run_for(opt.settle_s);
     w.set_speed(v);
@@ -123,6 +130,7 @@ ExperimentReport run_velocity(const fw::Board& board, const ExperimentOptions& o
     w.run_for(1.5 * length / v + opt.settle_s);
     Traverse tr;
     tr.speed_mm_s = v;
+    tr.waypoint_spacing_mm = spacing;
     const auto& log = w.samples();
     double last_out = t_start;
     bool rose = false;

@@ -29,6 +29,9 @@ struct ExperimentOptions {
   double settle_s = 6.0;  ///< after a new target, before statistics start
   double hold_s = 8.0;    ///< statistics window
   std::vector<double> speeds_mm_s{1.0, 3.0, 5.0, 10.0};
+  /// Velocity experiment: > 0 repeats each speed with waypoints this far apart on the straight
+  /// image path (the paper's waypoints, ServoOptions::waypoint_spacing_mm).
+  double waypoints_mm = 0.0;
   int rotation_steps = 12;      ///< angles over the full turn
   double port_error_mm = 5.0;   ///< port experiment: controller's port off by this (along x)
   double port_motion_s = 20.0;  ///< port experiment: motion before the estimate is judged
@@ -52,6 +55,7 @@ struct HoldStats {
 /// One traversal of the velocity experiment.
 struct Traverse {
   double speed_mm_s = 0.0;
+  double waypoint_spacing_mm = 0.0;  ///< 0: straight to the target
   double overshoot_mm = 0.0;  ///< largest true-tip excursion past the target along the motion
   /// Largest excursion past where the tip came to rest (its last second): the dynamic part.
   double overshoot_past_rest_mm = 0.0;

@@ -2,42 +2,21 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <memory>
-#include <numbers>
+#include <optional>
 #include <random>
 
 #include "bus/sim_bus.hpp"
-#include "calib/registration.hpp"
 #include "control/joint_controller.hpp"
 #include "kinematics/factory.hpp"
-#include "world/world_geometry.hpp"
 
 namespace sonoservo::world {
 
 namespace {
 
-using Iso = Eigen::Isometry3d;
-
 Iso pose(const fw::ToolPose& p) {
-  Iso T = Iso::Identity();
-  T.linear() = p.orientation.toRotationMatrix();
-  T.translation() = p.position_mm;
-  return T;
-}
-
-// A frame at `origin` whose z axis is `z` (x chosen across it).
-Iso frame_with_z(const Eigen::Vector3d& origin, const Eigen::Vector3d& z) {
-  const Eigen::Vector3d zz = z.normalized();
-  Eigen::Vector3d x = std::abs(zz.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  x = (x - x.dot(zz) * zz).normalized();
-  Iso T = Iso::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = zz.cross(x);
-  T.linear().col(2) = zz;
-  T.translation() = origin;
-  return T;
+  return iso_of(p.position_mm, p.orientation);
 }
 
 }  // namespace
@@ -104,49 +83,37 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     return q;
   };
 
-  // The set-up, built around the robot probe's start pose E0 (tool point = robot probe tip G).
-  const Iso T_B_E0 = pose(kin->forward(true_q()));
-  // T_FR: the freehand probe tip F faces the robot probe across the phantom: R = F + D·n_F.
-  const Iso T_F_R = [&] {
-    Iso T = Iso::Identity();
-    T.translation() = Eigen::Vector3d(0.0, 0.0, opt.phantom_diameter_mm);
-    T.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    return T;
-  }();
-  // Marker on the freehand probe's handle, 80 mm behind its tip and 30 mm aside.
-  Iso T_F_M = Iso::Identity();
-  T_F_M.translation() = Eigen::Vector3d(30.0, 0.0, -80.0);
-  // Tracker on the end effector, 150 mm aside, looking at where the marker starts.
-  const Iso T_B_F0 = T_B_E0 * T_F_R.inverse();
-  const Eigen::Vector3d marker0 = (T_B_F0 * T_F_M).translation();
-  const Eigen::Vector3d cam0 = T_B_E0 * Eigen::Vector3d(150.0, 0.0, -60.0);
-  const Iso T_B_T0 = frame_with_z(cam0, marker0 - cam0);
-  const Iso T_E_T = T_B_E0.inverse() * T_B_T0;
-  const Iso T_E_G = Iso::Identity();  // the board's tool point is the probe tip
-  const Iso T_T_R = T_E_T.inverse() * T_E_G;
-  // What the calibrations say.
-  const Eigen::Vector3d dir(0.6, -0.48, 0.64);
-  const Iso T_E_T_est = perturb(T_E_T, opt.hand_eye_deg, opt.hand_eye_mm * dir);
-  const Iso T_M_F_est = perturb(T_F_M.inverse(), 0.0, opt.us_calibration_mm * dir.reverse());
-  const Iso T_T_R_est = perturb(T_T_R, 0.0, opt.mock_probe_mm * Eigen::Vector3d(0.0, 0.8, 0.6));
-  const Iso T_EG_inv = T_T_R_est.inverse() * T_E_T_est.inverse();
-  // Marker points (a square in the marker's xy plane).
-  const double h = opt.marker_size_mm / 2.0;
-  const std::array<Eigen::Vector3d, 4> pts = {Eigen::Vector3d(-h, -h, 0), Eigen::Vector3d(h, -h, 0),
-                                              Eigen::Vector3d(h, h, 0), Eigen::Vector3d(-h, h, 0)};
+  // The set-up around the robot probe's start pose, and what the calibrations say of it.
+  const FollowingScene scene = make_following_scene(pose(kin->forward(true_q())), opt);
+  const FollowingCalibration cal = estimated_calibration(scene, opt);
+  const FollowChain chain = follow_chain(cal.T_E_T, cal.T_M_F, cal.T_F_R, cal.T_T_R);
+  GoalFilter filter(opt.filter_alpha, opt.filter_beta,
+                    opt.predict ? opt.latency_s + opt.lead_s : 0.0);
   std::mt19937_64 rng(opt.seed);
-  std::normal_distribution<double> noise(0.0, opt.tracker_point_rms_mm / std::sqrt(3.0));
+  std::mt19937_64 beam_rng(opt.seed ^ 0xE97ULL);
 
-  // The technician's scan: a figure of eight over the phantom, the robot probe's desired pose
-  // R(t) = E0 moved in the plane across its axis; peak speed about speed_mm_s.
-  const Eigen::Vector3d u = T_B_E0.linear().col(0);
-  const Eigen::Vector3d v = T_B_E0.linear().col(1);
-  const double w = opt.speed_mm_s / (opt.amplitude_mm * 1.12);
-  auto desired = [&](double t) {
-    Iso R = T_B_E0;
-    R.translation() += opt.amplitude_mm * (std::sin(w * t) * u + 0.5 * std::sin(2.0 * w * t) * v);
-    return R;
+  // EPT: the technician holds the probe still for the scan; the scan pattern's clock τ pauses.
+  const double ept_len_s = opt.ept ? EptScan(opt.ept_scan, Eigen::Vector3d::UnitX(),
+                                             Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero())
+                                         .duration_s()
+                                   : 0.0;
+  // The probe is held still for 1 s before the scan (the follower's filter settles), then the
+  // scan.
+  const double ept_hold_s = opt.ept ? 1.0 + ept_len_s : 0.0;
+  const double scan_t0 = opt.ept_at_s + 1.0;
+  res.ept_duration_s = ept_hold_s;
+  const auto in_ept = [&](double t) {
+    return opt.ept && t >= opt.ept_at_s && t < opt.ept_at_s + ept_hold_s;
   };
+  const auto scanning = [&](double t) { return in_ept(t) && t >= scan_t0; };
+  const auto scan_clock = [&](double t) {
+    if (!opt.ept || t < opt.ept_at_s) return t;
+    return in_ept(t) ? opt.ept_at_s : t - ept_hold_s;
+  };
+  std::optional<EptScan> ept;
+  bool ept_finished = false;
+  Eigen::Vector3d ept_c_goal = Eigen::Vector3d::Zero();  // the correction in the goal frame
+  Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
 
   // Robot history for T_BE at the frame's time, and the probe-velocity estimate.
   const auto frame_ns = static_cast<std::int64_t>(std::llround(1e9 / opt.tracker_rate_hz));
@@ -157,11 +124,10 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
   };
   std::vector<PendingGoal> pending;
   std::uint32_t goal_id = 0;
+  Eigen::Vector3d last_sent = Eigen::Vector3d::Zero();  // the last valid goal
+  bool have_sent = false;
   const std::int64_t t0 = now;
   std::int64_t next_frame = now;
-  Eigen::Vector3d last_goal = Eigen::Vector3d::Zero();
-  Eigen::Vector3d vel = Eigen::Vector3d::Zero();
-  bool have_last = false;
   Eigen::Vector3d occl_start = Eigen::Vector3d::Zero();
   bool occl_marked = false;
   double sq = 0.0;
@@ -180,62 +146,57 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         ++it;
       }
     }
-    const Iso R_des = desired(t);
+    const double tau = scan_clock(t);
+    const Iso R_des = scene.desired(tau);
     const Eigen::Vector3d actual = kin->forward(true_q()).position_mm;
+    if (ept && scanning(t) && k % 10 == 0) {
+      ept->add_reading(t - scan_t0,
+                       received_energy(R_des * scene.T_F_R.inverse(), actual, opt.beam, beam_rng),
+                       kin->forward(ctl.q_measured()).position_mm);
+    }
+    if (ept && !ept_finished && !in_ept(t) && t >= opt.ept_at_s) {
+      ept_finished = true;
+      const EptScan::Result r = ept->result();
+      res.ept_ok = r.ok;
+      res.ept_error = r.error;
+      res.ept_correction_mm = r.correction_mm;
+      if (r.ok) ept_c_goal = R_goal.transpose() * r.correction_mm;
+    }
     if (now >= next_frame) {
       next_frame += frame_ns;
       ++res.frames;
-      // Truth at the frame.
-      const Iso T_B_F = R_des * T_F_R.inverse();
-      const Iso T_B_T = pose(kin->forward(true_q())) * T_E_T;
-      const Iso T_T_M = T_B_T.inverse() * T_B_F * T_F_M;
-      const Eigen::Vector3d m = T_T_M.translation();
+      const Iso T_T_M = scene.marker_in_tracker(pose(kin->forward(true_q())), tau);
       const bool occluded = t >= opt.occlude_from_s && t < opt.occlude_to_s;
-      // Field of measurement (MicronTracker Hx40: about 120 × 120 × 90 mm around 40 cm … use a
-      // generous cone): within 30° of the camera axis and 100–800 mm away.
-      const bool in_fov =
-          m.z() > 100.0 && m.z() < 800.0 &&
-          std::hypot(m.x(), m.y()) < std::tan(30.0 * std::numbers::pi / 180.0) * m.z();
-      const bool visible = in_fov && !occluded;
+      const bool visible = FollowingScene::in_view(T_T_M) && !occluded;
       res.visible_frames += visible ? 1U : 0U;
       protocol::Goal g;
       g.goal_id = ++goal_id;
       g.sample_time_ns = now;
       g.target_valid = visible;
       Eigen::Vector3d goal = actual;
-      if (visible) {
-        std::array<Eigen::Vector3d, 4> meas;
-        for (std::size_t i = 0; i < pts.size(); ++i) {
-          meas[i] = T_T_M * pts[i] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-        }
-        const host::calib::RegistrationResult fit = host::calib::register_points(pts, meas);
-        if (fit.ok) {
-          // T_BE from the controller's measured joints (what the encoders say).
-          const Iso T_BE = pose(kin->forward(ctl.q_measured()));
-          const Iso T_GOAL = T_BE * T_E_T_est * fit.fixed_moving * T_M_F_est * T_F_R * T_EG_inv;
-          // α-β filter on the goal (constant-velocity model): the tracker's orientation noise
-          // reaches the goal through the marker-to-tip and phantom levers (≈ 185 mm here).
-          const Eigen::Vector3d z = T_GOAL.translation();
-          const double dt = 1.0 / opt.tracker_rate_hz;
-          if (!have_last) {
-            last_goal = z;
-            vel.setZero();
-          } else {
-            const Eigen::Vector3d pred = last_goal + vel * dt;
-            const Eigen::Vector3d r = z - pred;
-            last_goal = pred + opt.filter_alpha * r;
-            vel += (opt.filter_beta / dt) * r;
+      Iso measured;
+      if (visible && measure_marker(scene, T_T_M, opt.tracker_point_rms_mm, rng, measured)) {
+        // T_BE from the controller's measured joints (what the encoders say).
+        const Iso T_GOAL = goal_pose(pose(kin->forward(ctl.q_measured())), chain, measured);
+        goal = filter.update(T_GOAL.translation(), 1.0 / opt.tracker_rate_hz);
+        if (scanning(t)) {
+          // Across the beam: the goal frame's x and y (the robot probe's lateral axes).
+          if (!ept) {
+            R_goal = T_GOAL.linear();
+            ept.emplace(opt.ept_scan, R_goal.col(0), R_goal.col(1), goal);
           }
-          have_last = true;
-          goal = last_goal;
-          // Lead by the latency and the path's lag so the probe is where the freehand one is.
-          if (opt.predict) goal += vel * (opt.latency_s + opt.lead_s);
-        } else {
-          g.target_valid = false;
+          ept->add_goal(goal);
+          goal += ept->offset(t - scan_t0);
+        } else if (ept_finished) {
+          goal += T_GOAL.linear() * ept_c_goal;
         }
+        // Within the controller's goal-step limit of the last goal it accepted.
+        if (have_sent) goal = limit_step(last_sent, goal, 0.8 * board.safety.goal_step_max_mm);
+        last_sent = goal;
+        have_sent = true;
       } else {
-        have_last = false;
-        vel.setZero();
+        g.target_valid = false;
+        filter.reset();
       }
       for (int i = 0; i < 3; ++i)
         g.position_mm[static_cast<std::size_t>(i)] = static_cast<float>(goal[i]);
@@ -252,9 +213,11 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     }
     const double e = (actual - R_des.translation()).norm();
     // Statistics while the marker is seen (and 1 s after it comes back).
+    // Not during the EPT scan either (the robot steps across the beam on purpose), nor 1 s after.
     const bool counted =
         t >= opt.settle_s &&
-        !(opt.occlude_from_s >= 0.0 && t >= opt.occlude_from_s && t < opt.occlude_to_s + 1.0);
+        !(opt.occlude_from_s >= 0.0 && t >= opt.occlude_from_s && t < opt.occlude_to_s + 1.0) &&
+        !(opt.ept && t >= opt.ept_at_s && t < opt.ept_at_s + ept_hold_s + 1.0);
     if (counted) {
       sq += e * e;
       sum += e;
@@ -263,6 +226,7 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     }
     if (k % 10 == 0) res.log.push_back({t, R_des.translation(), actual, !occluded_now});
   }
+  if (opt.ept && !ept_finished) res.ept_error = "the run ended before the EPT scan did";
   if (n_err > 0) {
     res.rms_mm = std::sqrt(sq / static_cast<double>(n_err));
     res.mean_mm = sum / static_cast<double>(n_err);

@@ -22,32 +22,9 @@
 #include <vector>
 
 #include "board/board.hpp"
+#include "world/probe_follow.hpp"
 
 namespace sonoservo::world {
-
-struct FollowingOptions {
-  double duration_s = 30.0;
-  double settle_s = 3.0;               ///< statistics start after this
-  double tracker_rate_hz = 20.0;       ///< MicronTracker Hx40 frame rate (about 15–20 Hz)
-  double tracker_point_rms_mm = 0.23;  ///< its point accuracy (report §3.2)
-  double marker_size_mm = 40.0;        ///< four points on a square of this side
-  double latency_s = 0.015;            ///< frame taken → GOAL at the controller
-  double speed_mm_s = 10.0;            ///< the technician's probe speed (peak)
-  double amplitude_mm = 30.0;          ///< of the scan pattern on the phantom
-  double phantom_diameter_mm = 100.0;
-  // Calibration errors (rotation deg, translation mm), from docs/calibration.md's figures.
-  double hand_eye_deg = 0.05;
-  double hand_eye_mm = 0.25;
-  double us_calibration_mm = 0.36;
-  double mock_probe_mm = 0.3;
-  bool predict = true;   ///< lead the goal by the filtered probe velocity × (latency + lead_s)
-  double lead_s = 0.15;  ///< the controller's path lag behind a moving goal
-  double filter_alpha = 0.35;  ///< α-β filter on the goal position
-  double filter_beta = 0.05;
-  double occlude_from_s = -1.0;  ///< the marker is hidden in [from, to) (−1: never)
-  double occlude_to_s = -1.0;
-  std::uint64_t seed = 1;
-};
 
 struct FollowingSample {
   double t_s = 0.0;
@@ -65,7 +42,12 @@ struct FollowingResult {
   std::size_t visible_frames = 0;
   std::uint64_t goals_refused = 0;
   double moved_while_occluded_mm = 0.0;  ///< robot motion during the occlusion (after 0.5 s)
-  std::vector<FollowingSample> log;      ///< every 10 ms
+  // EPT refinement (FollowingOptions::ept).
+  bool ept_ok = false;
+  std::string ept_error;                                        ///< why the scan failed
+  Eigen::Vector3d ept_correction_mm = Eigen::Vector3d::Zero();  ///< robot base frame
+  double ept_duration_s = 0.0;       ///< the technician held the probe still this long
+  std::vector<FollowingSample> log;  ///< every 10 ms
 };
 
 /// Runs the experiment on a board with simulation parameters (the 5-DOF arm: boards/arm5.yaml).

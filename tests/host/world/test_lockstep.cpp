@@ -141,6 +141,30 @@ TEST(Following, OccludedMarkerHoldsTheRobot) {
   EXPECT_LT(r.rms_mm, 1.5);  // and it catches up afterwards
 }
 
+// EPT: the scan across the beam finds the chain's lateral bias (here the freehand probe's
+// ultrasound calibration 1.5 mm off) and removes it; the bias along the beam stays (EPT cannot
+// see it).
+TEST(Following, EptScanCorrectsTheCalibrationBias) {
+  FollowingOptions o;
+  o.duration_s = 30.0;
+  o.us_calibration_mm = 1.5;
+  o.seed = 3;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(o.seed));
+  const FollowingResult plain = run_following(arm5(), o);
+  o.ept = true;
+  const FollowingResult ept = run_following(arm5(), o);
+  ASSERT_TRUE(plain.error.empty() && ept.error.empty()) << plain.error << ept.error;
+  ASSERT_TRUE(ept.ept_ok) << ept.ept_error;
+  std::printf(
+      "without EPT rms %.3f mean %.3f; with EPT rms %.3f mean %.3f mm; correction (%.2f, "
+      "%.2f, %.2f) mm over a %.1f s scan\n",
+      plain.rms_mm, plain.mean_mm, ept.rms_mm, ept.mean_mm, ept.ept_correction_mm.x(),
+      ept.ept_correction_mm.y(), ept.ept_correction_mm.z(), ept.ept_duration_s);
+  EXPECT_GT(ept.ept_correction_mm.norm(), 0.7);
+  EXPECT_LT(ept.rms_mm, 0.9 * plain.rms_mm);
+  EXPECT_EQ(ept.goals_refused, 0U);
+}
+
 TEST(Following, RefusesAPortRobot) {
   fw::Board b;
   std::string err;
