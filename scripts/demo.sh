@@ -5,7 +5,10 @@
 #   2. instrument servoing across processes: `sonoservo sim world` (the controller on the
 #      simulated PHANToM, a simulated 3D ultrasound scanner serving volumes over OpenIGTLink)
 #      and `sonoservo track live` (tracker and servo) reaching the paper's Table 1 locations;
-#   3. `sonoservo experiment all --quick`: the seeds' experiments in lock-step simulated time,
+#   3. probe following across processes: `sonoservo sim world --scene following` (the controller
+#      on the simulated 5-DOF arm, a simulated optical tracker over OpenIGTLink, the marker hidden
+#      for 2 s) and `sonoservo track follow` (the report's T_GOAL chain) (docs/following.md);
+#   4. `sonoservo experiment all --quick`: the seeds' experiments in lock-step simulated time,
 #      written as a Markdown report with SVG plots to demo-report/ (docs/experiments.md).
 # Extra arguments go to `sonoservo demo`. Exits non-zero if any part fails.
 set -euo pipefail
@@ -16,10 +19,10 @@ bin=${SONOSERVO_BIN:-build/bin}
 report=demo-report
 mkdir -p "$report"
 
-echo "== 1/3 the controller on the simulated robot, scripted host =="
+echo "== 1/4 the controller on the simulated robot, scripted host =="
 "$bin/sonoservo" demo "$@"
 
-echo "== 2/3 instrument servoing: simulated scanner → OpenIGTLink → tracker → controller =="
+echo "== 2/4 instrument servoing: simulated scanner → OpenIGTLink → tracker → controller =="
 dir=$(mktemp -d)
 world_pid=
 cleanup() {
@@ -43,6 +46,24 @@ done
 kill "$world_pid" 2>/dev/null && wait "$world_pid" 2>/dev/null || true
 world_pid=
 
-echo "== 3/3 the seeds' experiments in lock-step simulated time (quick run) =="
+echo "== 3/4 probe following: simulated optical tracker → OpenIGTLink → follower → controller =="
+rm -f "$dir/ctl.port" "$dir/igtl.port"
+"$bin/sonoservo" sim world --scene following --key "$dir/link.key" \
+  --ctl-port-file "$dir/ctl.port" --igtl-port 0 --igtl-port-file "$dir/igtl.port" \
+  --calibration-out "$dir/following.yaml" --truth-log "$report/following_truth.csv" \
+  --occlude 8,10 --duration 60 &
+world_pid=$!
+for _ in $(seq 100); do
+  [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ] && break
+  sleep 0.1
+done
+"$bin/sonoservo" track follow --key "$dir/link.key" --controller "127.0.0.1:$(cat "$dir/ctl.port")" \
+  --igtl "127.0.0.1:$(cat "$dir/igtl.port")" --calibration "$dir/following.yaml" --duration 20
+# sim world prints the true following error when it stops.
+kill "$world_pid" 2>/dev/null && wait "$world_pid" 2>/dev/null || true
+world_pid=
+
+echo "== 4/4 the seeds' experiments in lock-step simulated time (quick run) =="
 "$bin/sonoservo" experiment all --quick --out "$report"
-echo "demo report: $report/all.md (plots: $report/*.svg; the live run: $report/track_live.csv)"
+echo "demo report: $report/all.md (plots: $report/*.svg; the live runs: $report/track_live.csv,"
+echo "  $report/following_truth.csv)"

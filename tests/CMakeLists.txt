@@ -131,6 +131,12 @@ add_test(NAME integration.track_live
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_live_test.sh
           $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl>)
 set_tests_properties(integration.track_live PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
+# `sonoservo experiment table1 --real-time --quick`: the experiment across the real processes in
+# wall-clock time (two locations, short windows), statistics from the truth log.
+add_test(NAME integration.experiment_realtime
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/experiment_realtime_test.sh
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl>)
+set_tests_properties(integration.experiment_realtime PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 
 # The joint buses across processes: the demo over CANopen (SLCAN pty) and Modbus TCP, then every
 # injected fault of `sonoservo sim drives` against the controller's documented reaction.
@@ -221,3 +227,11 @@ add_dependencies(test_sim_truth sonoservo-ctl)
 # Report plots (host/src/report): SVG structure, skipped points, escaping.
 sonoservo_test(test_report host/report/test_svg_plot.cpp)
 target_link_libraries(test_report PRIVATE sonoservo_host)
+
+# `sonoservo sim world --scene following` + `sonoservo track follow`: probe following across
+# processes (controller on the simulated 5-DOF arm, simulated optical tracker over OpenIGTLink,
+# follower); the marker occluded for 3 s must leave the robot holding.
+add_test(NAME integration.track_follow
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_follow_test.sh
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl>)
+set_tests_properties(integration.track_follow PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)

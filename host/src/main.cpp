@@ -13,6 +13,7 @@
 #include "cli/sim_world.hpp"
 #include "cli/track_accuracy.hpp"
 #include "cli/track_file.hpp"
+#include "cli/track_follow.hpp"
 #include "cli/track_live.hpp"
 #include "sim/ft_sim.hpp"
 
@@ -230,6 +231,8 @@ int run(int argc, char** argv) {
   auto* calib = sonoservo::host::add_calib_command(app, calib_opt);
   sonoservo::host::TrackLiveOptions live_opt;
   auto* live = sonoservo::host::add_track_live_command(*track, live_opt);
+  sonoservo::host::TrackFollowOptions follow_opt;
+  auto* follow = sonoservo::host::add_track_follow_command(*track, follow_opt);
   sonoservo::host::SimWorldOptions world_opt;
   auto* world = sonoservo::host::add_sim_world_command(*sim, world_opt);
   sonoservo::host::ExperimentCmdOptions exp_opt;
@@ -257,6 +260,7 @@ int run(int argc, char** argv) {
   if (tfl->parsed()) return sonoservo::host::run_track_file(file_opt);
   if (calib->parsed()) return sonoservo::host::run_calib(calib_opt);
   if (live->parsed()) return sonoservo::host::run_track_live(live_opt);
+  if (follow->parsed()) return sonoservo::host::run_track_follow(follow_opt);
   if (world->parsed()) return sonoservo::host::run_sim_world(world_opt);
   if (experiment->parsed()) return sonoservo::host::run_experiment(exp_opt);
   if (console->parsed()) return sonoservo::host::run_console(console_opt);

@@ -1,5 +1,6 @@
-// Statistics of tracking errors for `sonoservo track accuracy` (track_accuracy.hpp): RMS,
-// percentiles and the per-row summary of the accuracy table. Pure logic, no I/O.
+// Statistics for `sonoservo track accuracy` (track_accuracy.hpp) and the latency figures of
+// `track live` / `track follow`: RMS, percentiles and the per-row summary of the accuracy
+// table. Pure logic, no I/O.
 #pragma once
 
 #include <cstddef>

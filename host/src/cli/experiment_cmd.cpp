@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "board/board_loader.hpp"
+#include "cli/experiment_realtime.hpp"
 #include "report/svg_plot.hpp"
 #include "world/experiments.hpp"
 #include "world/following.hpp"
@@ -44,9 +45,19 @@ struct Out {
   std::string md;   // the Markdown report
   bool met = true;  // every target met
   bool quiet = false;
+  std::string tag;  // appended to every section title (", real time")
   void line(const std::string& s) {
     md.append(s).append("\n");
     if (!quiet) std::printf("%s\n", s.c_str());
+  }
+  void title(const std::string& s) {
+    std::string t = s;
+    if (!tag.empty()) t.append(" (").append(tag).append(")");
+    line(t);
+  }
+  void notes(const std::vector<std::string>& n) {
+    if (!n.empty()) line("");
+    for (const std::string& x : n) line("- " + x);
   }
 };
 
@@ -88,7 +99,7 @@ std::string samples_csv(const std::vector<world::Sample>& log, int d) {
 }
 
 void table1(const ExperimentReport& r, Out& o) {
-  o.line("### Table 1: position control at five image locations");
+  o.title("### Table 1: position control at five image locations");
   o.line("");
   o.line(
       "| location (x, y, z) mm | mean error mm | σ x | σ y | σ z | σ mag | tracked σ mag | "
@@ -112,7 +123,7 @@ void table1(const ExperimentReport& r, Out& o) {
 }
 
 void rotation(const ExperimentReport& r, Out& o, report::Plot& plot) {
-  o.line("### Fig. 8: error against instrument rotation, location (48, 50, 85)");
+  o.title("### Fig. 8: error against instrument rotation, location (48, 50, 85)");
   o.line("");
   o.line("| θ deg | mean error mm | σ mag mm | tracked volumes |");
   o.line("|---|---|---|---|");
@@ -138,21 +149,27 @@ void rotation(const ExperimentReport& r, Out& o, report::Plot& plot) {
 }
 
 void velocity(const ExperimentReport& r, Out& o, report::Plot& plot, int d) {
-  o.line("### Fig. 9: (40, 50, 50) → (40, 50, 90) at several speeds");
+  o.title("### Fig. 9: (40, 50, 50) → (40, 50, 90) at several speeds");
   o.line("");
   o.line(
-      "| speed mm/s | overshoot past target mm | past rest mm | rise (90 %) s | settling "
-      "(1 mm) s | largest x/y deviation mm | final error mm |");
-  o.line("|---|---|---|---|---|---|---|");
+      "| speed mm/s | waypoints | overshoot past target mm | past rest mm | rise (90 %) s | "
+      "settling (1 mm) s | largest x/y deviation mm | final error mm |");
+  o.line("|---|---|---|---|---|---|---|---|");
   plot = {
       "Instrument depth during the traverse (Fig. 9)", "time [s]", "z (depth) [mm]", {}, 640, 400};
   for (const world::Traverse& t : r.traverses) {
     const bool ok = t.overshoot_mm <= kOvershootTargetMm;
     o.met = o.met && ok;
-    o.line("| " + f2(t.speed_mm_s) + " | " + f2(t.overshoot_mm) + " | " +
+    const std::string wp =
+        t.waypoint_spacing_mm > 0.0 ? "every " + f2(t.waypoint_spacing_mm) + " mm" : "—";
+    o.line("| " + f2(t.speed_mm_s) + " | " + wp + " | " + f2(t.overshoot_mm) + " | " +
            f2(t.overshoot_past_rest_mm) + " | " + f2(t.rise_s) + " | " + f2(t.settling_s) + " | " +
            f2(t.max_lateral_mm) + " | " + f2(t.final_error_mm) + (ok ? " |" : " **missed** |"));
-    report::Series s{f2(t.speed_mm_s) + " mm/s", {}, {}, false};
+    report::Series s{
+        f2(t.speed_mm_s) + " mm/s" + (t.waypoint_spacing_mm > 0.0 ? " (waypoints)" : ""),
+        {},
+        {},
+        false};
     const double t0 = t.log.empty() ? 0.0 : t.log.front().t_s;
     for (const world::Sample& x : t.log) {
       s.x.push_back(x.t_s - t0);
@@ -161,11 +178,14 @@ void velocity(const ExperimentReport& r, Out& o, report::Plot& plot, int d) {
     plot.series.push_back(std::move(s));
   }
   o.line("");
-  o.line("Target: overshoot ≤ 0.5 mm up to 10 mm/s (paper: overshoot in z above 3 mm/s).");
+  o.line(
+      "Target: overshoot ≤ 0.5 mm up to 10 mm/s (paper: overshoot in z above 3 mm/s). "
+      "Waypoints: the servo aims at points this far ahead on the straight image path instead of "
+      "at the target (the paper's waypoints); they keep the x/y deviation down.");
 }
 
 void port(const ExperimentReport& r, Out& o, report::Plot& plot) {
-  o.line("### Port error: the controller's port 5 mm off");
+  o.title("### Port error: the controller's port 5 mm off");
   o.line("");
   o.line(
       "| variant | final error mm | controller port error start → end mm | online estimate "
@@ -198,28 +218,48 @@ void port(const ExperimentReport& r, Out& o, report::Plot& plot) {
       "blamed on the port).");
 }
 
-void following(const world::FollowingResult& r, const world::FollowingOptions& fo, Out& o,
-               report::Plot& plot) {
-  o.line("### Probe following (the report's T_GOAL chain, 5-DOF arm)");
+struct FollowingRun {
+  std::string label;
+  world::FollowingOptions options;
+  world::FollowingResult result;
+};
+
+void following(const std::vector<FollowingRun>& runs, Out& o, report::Plot& plot) {
+  o.title("### Probe following (the report's T_GOAL chain, 5-DOF arm)");
   o.line("");
   o.line(
-      "| probe speed mm/s | tracker | RMS error mm | mean mm | max mm | frames seen | held "
-      "while occluded (motion mm) |");
-  o.line("|---|---|---|---|---|---|---|");
-  const bool ok = r.rms_mm <= kFollowingTargetMm;
-  o.met = o.met && ok;
-  o.line("| " + f2(fo.speed_mm_s) + " | " + f2(fo.tracker_rate_hz) + " Hz, " +
-         f2(fo.tracker_point_rms_mm) + " mm RMS | " + f2(r.rms_mm) + " | " + f2(r.mean_mm) + " | " +
-         f2(r.max_mm) + " | " + std::to_string(r.visible_frames) + " of " +
-         std::to_string(r.frames) + " | " + f2(r.moved_while_occluded_mm) +
-         (ok ? " |" : " **missed** |"));
+      "| run | probe speed mm/s | tracker | RMS error mm | mean mm | max mm | frames seen | "
+      "held while occluded (motion mm) | EPT correction mm |");
+  o.line("|---|---|---|---|---|---|---|---|---|");
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const world::FollowingResult& r = runs[i].result;
+    const world::FollowingOptions& fo = runs[i].options;
+    // The target applies to the first run (the default calibration errors).
+    const bool ok = i > 0 || r.rms_mm <= kFollowingTargetMm;
+    o.met = o.met && ok;
+    const std::string ept = !fo.ept    ? std::string("—")
+                            : r.ept_ok ? xyz(r.ept_correction_mm, 2)
+                                       : "failed: " + r.ept_error;
+    o.line("| " + runs[i].label + " | " + f2(fo.speed_mm_s) + " | " + f2(fo.tracker_rate_hz) +
+           " Hz, " + f2(fo.tracker_point_rms_mm) + " mm RMS | " + f2(r.rms_mm) + " | " +
+           f2(r.mean_mm) + " | " + f2(r.max_mm) + " | " + std::to_string(r.visible_frames) +
+           " of " + std::to_string(r.frames) + " | " + f2(r.moved_while_occluded_mm) + " | " + ept +
+           (ok ? " |" : " | **missed** |"));
+  }
   o.line("");
+  if (runs.size() > 1) {
+    o.line(
+        "EPT: the technician holds the probe still while the robot scans across its beam "
+        "(±4 mm, both lateral axes, there and back, about 12 s); the energy peak corrects the "
+        "lateral part of the chain's calibration error (docs/following.md). It cannot see the "
+        "error along the beam.");
+  }
   o.line(
       "Position only: the controller does not control orientation, so on the 5-DOF arm the "
       "probe's roll about its axis is dropped. Target ≤ 1 mm RMS (report: about 5 mm).");
   plot = {"Probe following error over time", "time [s]", "[mm]", {}, 640, 400};
   report::Series e{"|robot probe − goal| [mm]", {}, {}, false};
-  for (const world::FollowingSample& x : r.log) {
+  for (const world::FollowingSample& x : runs.front().result.log) {
     e.x.push_back(x.t_s);
     e.y.push_back((x.actual_mm - x.desired_mm).norm());
   }
@@ -249,7 +289,8 @@ report::Plot trajectory_plot(const std::vector<world::Sample>& log, int d, const
 CLI::App* add_experiment_command(CLI::App& app, ExperimentCmdOptions& opt) {
   auto* c = app.add_subcommand(
       "experiment",
-      "the servoing paper's experiments in lock-step simulated time (docs/experiments.md)");
+      "the servoing paper's experiments in lock-step simulated time, or in real time across "
+      "processes with --real-time (docs/experiments.md)");
   c->add_option("name", opt.name, "table1, rotation, velocity, port, following or all")
       ->required()
       ->check(CLI::IsMember({"table1", "rotation", "velocity", "port", "following", "all"}));
@@ -261,6 +302,10 @@ CLI::App* add_experiment_command(CLI::App& app, ExperimentCmdOptions& opt) {
   c->add_flag("--quick", opt.quick, "short holds and few steps: a smoke run, not the figures");
   c->add_flag("--require-targets", opt.require_targets, "exit 1 when a target is missed");
   c->add_flag("--quiet", opt.quiet, "print nothing but errors");
+  c->add_flag("--real-time", opt.real_time,
+              "run sonoservo sim world and sonoservo track live (track follow) as processes in "
+              "wall-clock time and tabulate their logs");
+  c->add_option("--ctl", opt.ctl_path, "--real-time: sonoservo-ctl (default: beside this program)");
   return c;
 }
 
@@ -275,6 +320,7 @@ int run_experiment(const ExperimentCmdOptions& opt) {
   world::ExperimentOptions eo;
   eo.world.seed = opt.seed;
   eo.world.subrays = opt.subrays;
+  eo.waypoints_mm = 2.0;  // each speed also with the paper's waypoints
   if (opt.quick) {
     eo.settle_s = 5.0;
     eo.hold_s = 2.0;
@@ -294,21 +340,50 @@ int run_experiment(const ExperimentCmdOptions& opt) {
   const int d = eo.world.depth_axis;
   Out o;
   o.quiet = opt.quiet;
-  o.line("## Experiments on the lock-step world (seed " + std::to_string(opt.seed) + ", board " +
-         board_path + (opt.quick ? ", quick" : "") + ")");
+  const bool rt = opt.real_time;
+  RealtimeOptions ro;
+  ro.board = board_path;
+  ro.arm_board = SONOSERVO_ARM_BOARD;
+  ro.ctl = opt.ctl_path;
+  ro.log_dir =
+      opt.out_dir.empty() ? "" : (std::filesystem::path(opt.out_dir) / "realtime-logs").string();
+  ro.seed = opt.seed;
+  ro.subrays = opt.subrays;
+  ro.quick = opt.quick;
+  ro.quiet = opt.quiet;
+  if (rt) {
+    o.tag = "real time";
+    o.line("## Experiments in real time across processes (sonoservo sim world + track live; seed " +
+           std::to_string(opt.seed) + ", board " + board_path + (opt.quick ? ", quick" : "") + ")");
+  } else {
+    o.line("## Experiments on the lock-step world (seed " + std::to_string(opt.seed) + ", board " +
+           board_path + (opt.quick ? ", quick" : "") + ")");
+  }
   o.line("");
+  std::vector<std::string> notes;
+  // The lock-step experiment, or its real-time run (with notes for under the table).
+  auto run_one =
+      [&](world::ExperimentReport (*lockstep)(const fw::Board&, const world::ExperimentOptions&),
+          RealtimeReport (*realtime)(const RealtimeOptions&)) {
+        notes.clear();
+        if (!rt) return lockstep(board, eo);
+        RealtimeReport r = realtime(ro);
+        notes = std::move(r.notes);
+        return std::move(r.report);
+      };
   const bool all = opt.name == "all";
   std::vector<std::pair<std::string, report::Plot>> plots;
   std::vector<std::pair<std::string, std::string>> csvs;
   auto failed = [&](const ExperimentReport& r) {
     if (r.error.empty()) return false;
-    std::fprintf(stderr, "sonoservo experiment: %s\n", r.error.c_str());
+    std::fprintf(stderr, "sonoservo experiment%s: %s\n", rt ? " --real-time" : "", r.error.c_str());
     return true;
   };
   if (all || opt.name == "table1") {
-    const ExperimentReport r = world::run_table1(board, eo);
+    const ExperimentReport r = run_one(&world::run_table1, &realtime_table1);
     if (failed(r)) return 1;
     table1(r, o);
+    o.notes(notes);
     plots.emplace_back("table1_trajectory", trajectory_plot(r.log, d,
                                                             "Tip through the Table 1 "
                                                             "locations (Fig. 7)"));
@@ -316,27 +391,30 @@ int run_experiment(const ExperimentCmdOptions& opt) {
     o.line("");
   }
   if (all || opt.name == "rotation") {
-    const ExperimentReport r = world::run_rotation(board, eo);
+    const ExperimentReport r = run_one(&world::run_rotation, &realtime_rotation);
     if (failed(r)) return 1;
     report::Plot p;
     rotation(r, o, p);
+    o.notes(notes);
     plots.emplace_back("rotation", p);
     csvs.emplace_back("rotation", samples_csv(r.log, d));
     o.line("");
   }
   if (all || opt.name == "velocity") {
-    const ExperimentReport r = world::run_velocity(board, eo);
+    const ExperimentReport r = run_one(&world::run_velocity, &realtime_velocity);
     if (failed(r)) return 1;
     report::Plot p;
     velocity(r, o, p, d);
+    o.notes(notes);
     plots.emplace_back("velocity", p);
     o.line("");
   }
   if (all || opt.name == "port") {
-    const ExperimentReport r = world::run_port(board, eo);
+    const ExperimentReport r = run_one(&world::run_port, &realtime_port);
     if (failed(r)) return 1;
     report::Plot p;
     port(r, o, p);
+    o.notes(notes);
     plots.emplace_back("port", p);
     for (const world::PortRun& pr : r.port_runs) {
       if (pr.port_estimate_error_mm >= 0.0)
@@ -355,13 +433,40 @@ int run_experiment(const ExperimentCmdOptions& opt) {
     fo.occlude_from_s = opt.quick ? 6.0 : 20.0;
     fo.occlude_to_s = opt.quick ? 8.0 : 22.0;
     fo.duration_s = opt.quick ? 12.0 : 40.0;
-    const world::FollowingResult r = world::run_following(arm, fo);
-    if (!r.error.empty()) {
-      std::fprintf(stderr, "sonoservo experiment: %s\n", r.error.c_str());
+    std::vector<FollowingRun> runs;
+    notes.clear();
+    if (rt) {
+      RealtimeFollowing rf = realtime_following(ro);
+      runs.push_back({"real time", rf.options, std::move(rf.result)});
+      runs.back().result.error = std::move(rf.error);
+      notes = std::move(rf.notes);
+    } else {
+      // The default calibration errors, with and without EPT, then a freehand ultrasound
+      // calibration 1.5 mm off (a lateral bias EPT can see), with and without.
+      runs.push_back({"calibration errors of docs/calibration.md", fo, {}});
+      // The EPT runs at full length even for --quick (the scan alone takes 12 s; the
+      // lock-step following costs about 10 ms of computing per simulated second).
+      world::FollowingOptions full = fo;
+      full.duration_s = 40.0;
+      full.occlude_from_s = 20.0;
+      full.occlude_to_s = 22.0;
+      runs.push_back({"the same + EPT", full, {}});
+      runs.back().options.ept = true;
+      runs.push_back({"US calibration 1.5 mm off", full, {}});
+      runs.back().options.us_calibration_mm = 1.5;
+      runs.push_back({"US calibration 1.5 mm off + EPT", runs.back().options, {}});
+      runs.back().options.ept = true;
+      for (FollowingRun& fr : runs) fr.result = world::run_following(arm, fr.options);
+    }
+    for (const FollowingRun& fr : runs) {
+      if (fr.result.error.empty()) continue;
+      std::fprintf(stderr, "sonoservo experiment%s: %s\n", rt ? " --real-time" : "",
+                   fr.result.error.c_str());
       return 1;
     }
     report::Plot p;
-    following(r, fo, o, p);
+    following(runs, o, p);
+    o.notes(notes);
     plots.emplace_back("following", p);
     o.line("");
   }

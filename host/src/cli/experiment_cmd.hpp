@@ -1,5 +1,6 @@
-// `sonoservo experiment NAME`: the servoing paper's experiments on the lock-step world
-// (host/src/world/experiments.hpp), printed as tables beside the paper's figures and written
+// `sonoservo experiment NAME [--real-time]`: the servoing paper's experiments on the lock-step
+// world (host/src/world/experiments.hpp) or in real time across processes
+// (experiment_realtime.hpp), printed as tables beside the paper's figures and written
 // as a Markdown report with SVG plots and CSV logs (docs/experiments.md).
 #pragma once
 
@@ -21,6 +22,10 @@ struct ExperimentCmdOptions {
   bool quick = false;            ///< shorter holds and fewer steps (a smoke run, not the figures)
   bool require_targets = false;  ///< exit 1 when a target of the issue is missed
   bool quiet = false;
+  /// Run sonoservo sim world + track live (track follow) as processes in wall-clock time
+  /// (experiment_realtime.hpp) instead of the lock-step world.
+  bool real_time = false;
+  std::string ctl_path;  ///< --real-time: sonoservo-ctl (default: beside this program)
 };
 
 CLI::App* add_experiment_command(CLI::App& app, ExperimentCmdOptions& opt);

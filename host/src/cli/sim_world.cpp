@@ -1,25 +1,21 @@
 #include "cli/sim_world.hpp"
 
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
+#include <memory>
+#include <numbers>
 #include <thread>
 
 #include "board/board_loader.hpp"
 #include "calib/frame_graph.hpp"
 #include "calib/frame_yaml.hpp"
 #include "cli/session_client.hpp"
-#include "cli/spawn.hpp"
+#include "cli/sim_controller.hpp"
 #include "igtl/server.hpp"
-#include "sonoservo/protocol/mac.hpp"
-#include "sonoservo/protocol_io/keyfile.hpp"
-#include "sonoservo/protocol_io/sim_truth.hpp"
 #include "world/sim_scanner.hpp"
 #include "world/world_geometry.hpp"
 
@@ -80,52 +76,55 @@ CLI::App* add_sim_world_command(CLI::App& sim, SimWorldOptions& opt) {
   c->add_option("--noise", opt.noise, "speckle and noise level (1: the simulator's default)")
       ->check(CLI::Range(0.0, 2.0));
   c->add_option("--seed", opt.seed, "random seed of the volumes");
+  c->add_option("--subrays", opt.subrays,
+                "simulator sub-rays per voxel column (1: fastest; 3: its own quality)")
+      ->check(CLI::Range(1, 8));
   c->add_flag("--quiet", opt.quiet, "print only errors");
+  c->add_option("--truth-log", opt.truth_log,
+                "CSV of the truth: per volume (servo scene) or per tracker frame (following)");
+  c->add_option("--theta-deg", opt.theta_deg, "the instrument's roll about its shaft [deg]")
+      ->check(CLI::Range(-1.0, 360.0));
+  c->add_option("--scene", opt.scene,
+                "servo: the instrument on the PHANToM, imaged by 3D ultrasound; following: the "
+                "5-DOF arm's probe following a freehand probe seen by an optical tracker")
+      ->check(CLI::IsMember({"servo", "following"}));
+  c->add_option("--tracker-rate", opt.tracker_rate_hz, "following: tracker frames per second")
+      ->check(CLI::Range(1.0, 200.0));
+  c->add_option("--tracker-rms", opt.tracker_rms_mm, "following: tracker point noise [mm RMS]")
+      ->check(CLI::Range(0.0, 5.0));
+  c->add_option("--probe-speed", opt.probe_speed_mm_s,
+                "following: the freehand probe's peak speed [mm/s]")
+      ->check(CLI::Range(0.0, 50.0));
+  c->add_option("--occlude", opt.occlude_s, "following: from,to [s]: the marker is hidden")
+      ->delimiter(',')
+      ->expected(2);
   return c;
 }
 
 int run_sim_world(const SimWorldOptions& opt) {
-  if (!protocol::crypto_init()) return fail("libsodium failed to initialise");
+  if (opt.scene == "following") return run_sim_world_following(opt);
   const std::string board_path = opt.board.empty() ? SONOSERVO_PORT_BOARD : opt.board;
   fw::Board board;
   std::string error;
   if (!fw::load_board(board_path, board, error)) return fail(error);
   world::ScannerOptions so;
   so.noise = opt.noise;
+  so.subrays = opt.subrays;
   so.port_error_mm = {opt.port_error_mm[0], opt.port_error_mm[1], opt.port_error_mm[2]};
   world::SimScanner scanner;
   if (!scanner.init(board, so, error)) return fail(error);
-
-  // Key: use the given file, or create it.
-  if (!std::filesystem::exists(opt.key)) {
-    protocol::Key key{};
-    protocol::random_bytes(key);
-    if (!protocol_io::write_key_file(opt.key, key, false, error)) return fail(error);
+  if (opt.theta_deg >= 0.0) scanner.set_theta(opt.theta_deg * std::numbers::pi / 180.0);
+  // The truth per volume (the true tip in the image and robot frames, the true port), flushed
+  // per row so a reader has every volume rendered before SIGTERM.
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_log(nullptr, &std::fclose);
+  if (!opt.truth_log.empty()) {
+    truth_log.reset(std::fopen(opt.truth_log.c_str(), "w"));
+    if (!truth_log) return fail("cannot write " + opt.truth_log);
+    std::fprintf(truth_log.get(),
+                 "wall_ns,t_s,ok,marker_in_image,tip_x,tip_y,tip_z,tip_robot_x,tip_robot_y,"
+                 "tip_robot_z,port_x,port_y,port_z\n");
+    std::fflush(truth_log.get());
   }
-  char tmpl[] = "/tmp/sonoservo-world-XXXXXX";
-  if (::mkdtemp(tmpl) == nullptr) return fail("cannot create a temporary directory");
-  const std::filesystem::path dir(tmpl);
-  struct Cleanup {
-    std::filesystem::path d;
-    std::string truth;  // set below; removed too if the controller could not remove it
-    ~Cleanup() {
-      std::error_code ec;
-      std::filesystem::remove_all(d, ec);
-      if (!truth.empty()) std::filesystem::remove(truth, ec);
-    }
-  } cleanup{dir, {}};
-  std::error_code ec;
-  // The truth file on a tmpfs where there is one, so the controller's writes never cause page
-  // faults from writeback (the controller warns otherwise).
-  std::string truth_path = (dir / "truth").string();
-  if (std::filesystem::is_directory("/dev/shm", ec)) {
-    truth_path = "/dev/shm/";
-    truth_path.append(dir.filename().string()).append("-truth");
-  }
-  cleanup.truth = truth_path;
-  const std::string port_path =
-      opt.ctl_port_file.empty() ? (dir / "port").string() : opt.ctl_port_file;
-  std::filesystem::remove(port_path, ec);
 
   // The registration a bench calibration would give.
   if (!opt.calibration_out.empty()) {
@@ -151,38 +150,16 @@ int run_sim_world(const SimWorldOptions& opt) {
     return fail("cannot write " + opt.igtl_port_file);
   }
 
-  const std::string ctl = opt.ctl_path.empty() ? executable_dir() + "/sonoservo-ctl" : opt.ctl_path;
-  ChildProcess child;
-  std::vector<std::string> argv = {
-      ctl,        "--board",  board_path,      "--key",   opt.key,
-      "--listen", opt.listen, "--port-file",   port_path, "--sim-truth",
-      truth_path, "--quiet",  "--rt-priority", "10",      "--overrun-limit",
-      "50"};
-  if (!opt.ctl_log.empty()) {
-    argv.emplace_back("--log");
-    argv.push_back(opt.ctl_log);
-  }
-  if (!child.start(argv, error)) return fail(error);
-  protocol_io::SimTruthReader truth;
-  bool opened = false;
-  int ctl_port = 0;
-  for (int i = 0; i < 500 && (!opened || ctl_port == 0); ++i) {  // up to 5 s
-    if (!opened) opened = truth.open(truth_path, error);
-    if (ctl_port == 0) {
-      std::ifstream f(port_path);
-      if (!(f >> ctl_port)) ctl_port = 0;
-    }
-    if (!child.running()) break;
-    if (!opened || ctl_port == 0) ::usleep(10'000);
-  }
-  if (!opened || ctl_port == 0) {
-    return fail(ctl + " did not start (" + (opened ? "no port file" : error) + ")");
+  SimController ctl;
+  if (!ctl.start({opt.ctl_path, board_path, opt.key, opt.listen, opt.ctl_port_file, opt.ctl_log},
+                 error)) {
+    return fail(error);
   }
   if (!opt.quiet) {
     std::printf(
         "sim world: controller pid %d on UDP port %d, OpenIGTLink IMAGE on 127.0.0.1:%d, "
         "%.0f volumes/s, true port off by (%.1f, %.1f, %.1f) mm\n",
-        child.pid(), ctl_port, server.port(), opt.rate_hz, so.port_error_mm.x(),
+        ctl.pid(), ctl.udp_port(), server.port(), opt.rate_hz, so.port_error_mm.x(),
         so.port_error_mm.y(), so.port_error_mm.z());
     std::fflush(stdout);
   }
@@ -203,22 +180,30 @@ int run_sim_world(const SimWorldOptions& opt) {
         std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(opt.duration_s)) {
       break;
     }
-    if (!child.running()) return fail("the controller exited");
-    protocol_io::SimTruthSample s;
-    if (truth.read(s)) {
-      fw::JointVector q = fw::JointVector::Zero();
-      for (std::size_t i = 0; i < s.n_joints && i < board.n_joints; ++i) {
-        q[static_cast<Eigen::Index>(i)] = s.position[i];
-      }
-      const auto a = std::chrono::steady_clock::now();
-      scanner.scan(q, opt.seed * 1'000'003ULL + frame, vol);
-      // Stamped when the volume exists (a scanner stamps its acquisition, not our render cost).
+    if (!ctl.running()) return fail("the controller exited");
+    fw::JointVector q;
+    if (ctl.read_truth(board, q)) {
+      // Stamped with the instant it shows (the joints just read), as a scanner stamps its
+      // acquisition: the ~30 ms the simulator then spends rendering is not the image's age.
+      // (Stamping after the render made the servo overshoot by 30 ms × the speed.)
       const std::int64_t stamp = wall_clock_ns();
+      const auto a = std::chrono::steady_clock::now();
+      const world::ScanTruth st = scanner.scan(q, opt.seed * 1'000'003ULL + frame, vol);
       const auto b = std::chrono::steady_clock::now();
       // Packing a 4.5 MB IMAGE costs ~18 ms: only when someone listens.
       if (server.clients() > 0)
         server.send_image("Image", vol, Eigen::Isometry3d::Identity(), stamp);
       const auto c = std::chrono::steady_clock::now();
+      if (truth_log) {
+        const Eigen::Vector3d tr = scanner.T_r_i() * st.tip_image_mm;
+        const Eigen::Vector3d port = scanner.true_port();
+        std::fprintf(
+            truth_log.get(), "%lld,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+            static_cast<long long>(stamp), std::chrono::duration<double>(a - t0).count(),
+            st.ok ? 1 : 0, st.marker_in_image ? 1 : 0, st.tip_image_mm.x(), st.tip_image_mm.y(),
+            st.tip_image_mm.z(), tr.x(), tr.y(), tr.z(), port.x(), port.y(), port.z());
+        std::fflush(truth_log.get());
+      }
       render_s += std::chrono::duration<double>(b - a).count();
       send_s += std::chrono::duration<double>(c - b).count();
       ++frame;
@@ -234,7 +219,7 @@ int run_sim_world(const SimWorldOptions& opt) {
     server.poll(inbox, static_cast<int>(std::max<std::int64_t>(0, wait_ms)));
     std::this_thread::sleep_until(next);
   }
-  const int status = child.stop(2000);
+  const int status = ctl.stop(2000);
   if (!opt.quiet) {
     const double n = frame > 0 ? static_cast<double>(frame) : 1.0;
     std::printf(

@@ -32,11 +32,23 @@ struct SimWorldOptions {
   double registration_error_deg = 0.2;
   double registration_error_mm = 0.5;
   double noise = 1.0;
+  int subrays = 1;  ///< the simulator's partial-volume sub-rays (3: its own quality, slower)
   std::uint64_t seed = 1;
   bool quiet = false;
+  /// Per-volume truth CSV (instrument scene) or per-frame truth CSV (following scene).
+  std::string truth_log;
+  double theta_deg = -1.0;  ///< instrument roll [deg] (−1: the scanner's default)
+  // The probe-following scene (`--scene following`, sim_world_following.cpp).
+  std::string scene = "servo";      ///< "servo" (instrument, PHANToM) or "following" (arm5)
+  double tracker_rate_hz = 20.0;    ///< optical tracker frames per second
+  double tracker_rms_mm = 0.23;     ///< its point noise (3-D RMS)
+  double probe_speed_mm_s = 10.0;   ///< the freehand probe's peak speed
+  std::vector<double> occlude_s{};  ///< from,to [s]: the marker is hidden in this window
 };
 
 CLI::App* add_sim_world_command(CLI::App& sim, SimWorldOptions& opt);
 int run_sim_world(const SimWorldOptions& opt);
+/// The following scene (called by run_sim_world for --scene following).
+int run_sim_world_following(const SimWorldOptions& opt);
 
 }  // namespace sonoservo::host

@@ -19,8 +19,11 @@
 #include "board/board_loader.hpp"
 #include "calib/frame_yaml.hpp"
 #include "calib/port.hpp"
+#include "cli/accuracy_stats.hpp"
+#include "cli/host_port.hpp"
 #include "cli/latest_slot.hpp"
 #include "cli/session_client.hpp"
+#include "cli/session_startup.hpp"
 #include "detect/detector.hpp"
 #include "detect/pose_filter.hpp"
 #include "igtl/client.hpp"
@@ -51,27 +54,10 @@ int fail(const std::string& msg, int code = 1) {
   return code;
 }
 
-// For --igtl: the OpenIGTLink client resolves the host itself, so only the text is split here
-// (protocol_io::parse_endpoint resolves to an address, which the client cannot take).
-bool split_host_port(const std::string& s, std::string& host, int& port) {
-  const auto colon = s.rfind(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  host = s.substr(0, colon);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
-    host = host.substr(1, host.size() - 2);
-  }
-  try {
-    std::size_t used = 0;
-    port = std::stoi(s.substr(colon + 1), &used);
-    return used == s.size() - colon - 1 && port >= 0 && port <= 65535;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 struct Target {
   Eigen::Vector3d image_mm = Eigen::Vector3d::Zero();
   double dwell_s = 0.0;
+  double speed_mm_s = -1.0;  // GOAL speed limit while at this target (< 0: --speed)
 };
 
 bool read_targets(const std::string& path, double dwell, std::vector<Target>& out,
@@ -89,7 +75,7 @@ bool read_targets(const std::string& path, double dwell, std::vector<Target>& ou
     Target t;
     t.dwell_s = dwell;
     if (!(is >> t.image_mm.x() >> t.image_mm.y() >> t.image_mm.z()) || !t.image_mm.allFinite()) {
-      error = path + ":" + std::to_string(n) + ": expected x,y,z[,dwell_s] in mm";
+      error = path + ":" + std::to_string(n) + ": expected x,y,z[,dwell_s[,speed_mm_s]] in mm";
       return false;
     }
     double d = 0.0;
@@ -99,6 +85,14 @@ bool read_targets(const std::string& path, double dwell, std::vector<Target>& ou
         return false;
       }
       t.dwell_s = d;
+      double v = 0.0;
+      if (is >> v) {
+        if (!(v >= 0.0) || !std::isfinite(v)) {
+          error = path + ":" + std::to_string(n) + ": speed must be ≥ 0 mm/s";
+          return false;
+        }
+        t.speed_mm_s = v;
+      }
     }
     out.push_back(t);
   }
@@ -124,14 +118,6 @@ struct PoseOut {
   std::uint64_t seq = 0;
 };
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i =
-      static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1));
-  return v[i];
-}
-
 }  // namespace
 
 CLI::App* add_track_live_command(CLI::App& track, TrackLiveOptions& opt) {
@@ -149,7 +135,7 @@ CLI::App* add_track_live_command(CLI::App& track, TrackLiveOptions& opt) {
   c->add_option("--robot-frame", opt.robot_frame, "name of the robot frame in the calibration");
   c->add_option("--target", opt.targets, "x,y,z [mm, image frame]; repeat for a sequence")
       ->delimiter(',');
-  c->add_option("--targets-file", opt.targets_file, "CSV of x,y,z[,dwell_s] per line");
+  c->add_option("--targets-file", opt.targets_file, "CSV of x,y,z[,dwell_s[,speed_mm_s]] per line");
   c->add_option("--dwell", opt.dwell_s, "seconds per target")->check(CLI::PositiveNumber);
   c->add_option("--speed", opt.speed_mm_s, "GOAL speed limit [mm/s] (0: the board's)")
       ->check(CLI::NonNegativeNumber);
@@ -162,6 +148,7 @@ CLI::App* add_track_live_command(CLI::App& track, TrackLiveOptions& opt) {
   c->add_option("--duration", opt.duration_s, "seconds (0: until the targets are done)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--log", opt.log, "CSV of every analysed volume");
+  c->add_option("--port-log", opt.port_log, "CSV of every port estimate sent (--online-port)");
   c->add_option("--depth-axis", opt.depth_axis, "image axis pointing away from the probe")
       ->check(CLI::Range(0, 2));
   c->add_flag("--no-start", opt.no_start, "the robot is already enabled and homed");
@@ -223,40 +210,7 @@ int run_track_live(const TrackLiveOptions& opt) {
     return fail("no session with the controller at " + opt.controller +
                 " (not running, or a different key)");
   }
-  auto cmd = [&](CommandCode c, const char* what) {
-    const auto r = s.command(c);
-    if (r == Reason::kNone) return true;
-    std::fprintf(stderr, "sonoservo track live: %s refused%s\n", what,
-                 r.has_value() ? "" : " (no answer)");
-    return false;
-  };
-  if (!opt.no_start) {
-    // A previous host's stop or shutdown may still be running: let it finish first.
-    s.wait_for([&s] { return s.state.mode != Mode::kStopping && s.state.mode != Mode::kEnabling; },
-               5.0);
-    if (s.state.mode == Mode::kFault) {
-      return fail("the controller is in fault (" + std::to_string(s.state.active_faults) +
-                  "): reset it first (sonoservo console)");
-    }
-    if (s.state.mode == Mode::kFollowing || s.state.mode == Mode::kHolding ||
-        s.state.mode == Mode::kMoving) {
-      cmd(CommandCode::kStop, "stop");
-      s.wait_for([&s] { return s.state.mode == Mode::kIdle || s.state.mode == Mode::kHolding; },
-                 5.0);
-    }
-    if (s.state.mode == Mode::kOff && !cmd(CommandCode::kStartup, "startup")) return 1;
-    if (!s.wait_for([&s] { return s.state.mode == Mode::kIdle; }, 3.0)) return fail("not enabled");
-    if (!cmd(CommandCode::kHome, "home")) return 1;
-    if (!s.wait_for(
-            [&s] {
-              return s.state.mode == Mode::kIdle &&
-                     (s.state.flags & protocol::state_flags::kHomed) != 0;
-            },
-            15.0)) {
-      return fail("the robot did not reach home");
-    }
-  }
-  if (s.state.mode != Mode::kFollowing && !cmd(CommandCode::kFollow, "follow")) return 1;
+  if (!bring_up(s, {opt.no_start, false, 15.0}, error)) return fail(error);
 
   // Acquisition thread: OpenIGTLink in and out.
   LatestSlot<VolumeIn> volumes;
@@ -384,6 +338,11 @@ int run_track_live(const TrackLiveOptions& opt) {
   so.mapping = opt.absolute ? world::Mapping::kAbsolute : world::Mapping::kClosedLoop;
   world::InstrumentServo servo(so, reg.to_from);
   std::size_t ti = 0;
+  auto speed_of = [&opt](const Target& t) {
+    return t.speed_mm_s >= 0.0 ? t.speed_mm_s : opt.speed_mm_s;
+  };
+  double speed = speed_of(targets[0]);
+  servo.set_speed(speed);
   servo.set_target(targets[0].image_mm);
   const auto t0 = Clock::now();
   auto target_t0 = t0;
@@ -394,8 +353,13 @@ int run_track_live(const TrackLiveOptions& opt) {
   if (log != nullptr) {
     std::fprintf(log,
                  "t_s,tracked,tip_x,tip_y,tip_z,target_x,target_y,target_z,error_mm,"
-                 "goal_x,goal_y,goal_z,latency_sent_ms\n");
+                 "goal_x,goal_y,goal_z,latency_sent_ms,wall_ns,stamp_ns,ctl_tip_x,ctl_tip_y,"
+                 "ctl_tip_z\n");
   }
+  std::FILE* port_log = opt.port_log.empty() ? nullptr : std::fopen(opt.port_log.c_str(), "w");
+  if (!opt.port_log.empty() && port_log == nullptr)
+    std::fprintf(stderr, "cannot write %s\n", opt.port_log.c_str());
+  if (port_log != nullptr) std::fprintf(port_log, "wall_ns,port_x,port_y,port_z,accepted\n");
   struct StateAt {
     std::int64_t t_ns;
     Eigen::Vector3d tip;
@@ -461,7 +425,7 @@ int run_track_live(const TrackLiveOptions& opt) {
           static_cast<float>(out.valid ? out.goal_robot_mm.x() : at->tip.x()),
           static_cast<float>(out.valid ? out.goal_robot_mm.y() : at->tip.y()),
           static_cast<float>(out.valid ? out.goal_robot_mm.z() : at->tip.z())};
-      s.goal(g, out.valid, static_cast<float>(opt.speed_mm_s), p.taken_mono_ns);
+      s.goal(g, out.valid, static_cast<float>(speed), p.taken_mono_ns);
       const double sent_ms = static_cast<double>(session_now_ns() - p.taken_mono_ns) * 1e-6;
       lat_sent_ms.push_back(sent_ms);
       in_flight.emplace_back(s.last_goal_id(), p.taken_mono_ns);
@@ -477,17 +441,29 @@ int run_track_live(const TrackLiveOptions& opt) {
             const float args[3] = {static_cast<float>(r.port_mm.x()),
                                    static_cast<float>(r.port_mm.y()),
                                    static_cast<float>(r.port_mm.z())};
-            if (s.command(CommandCode::kSetPort, args) == Reason::kNone) ++port_updates;
+            const bool accepted = s.command(CommandCode::kSetPort, args) == Reason::kNone;
+            if (accepted) ++port_updates;
+            if (port_log != nullptr) {
+              std::fprintf(port_log, "%lld,%.4f,%.4f,%.4f,%d\n",
+                           static_cast<long long>(wall_clock_ns()), r.port_mm.x(), r.port_mm.y(),
+                           r.port_mm.z(), accepted ? 1 : 0);
+              std::fflush(port_log);
+            }
             next_port = Clock::now() + std::chrono::seconds(1);
           }
         }
       }
       if (log != nullptr) {
         const double t = std::chrono::duration<double>(Clock::now() - t0).count();
-        std::fprintf(log, "%.3f,%d,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.3f,%.3f,%.3f,%.3f,%.2f\n", t,
-                     p.valid ? 1 : 0, p.tip_mm.x(), p.tip_mm.y(), p.tip_mm.z(), servo.target().x(),
-                     servo.target().y(), servo.target().z(), out.error_image_mm, g[0], g[1], g[2],
-                     sent_ms);
+        std::fprintf(
+            log,
+            "%.3f,%d,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.3f,%.3f,%.3f,%.3f,%.2f,%lld,%lld,%.3f,"
+            "%.3f,%.3f\n",
+            t, p.valid ? 1 : 0, p.tip_mm.x(), p.tip_mm.y(), p.tip_mm.z(), servo.target().x(),
+            servo.target().y(), servo.target().z(), out.error_image_mm, g[0], g[1], g[2], sent_ms,
+            static_cast<long long>(wall_clock_ns()), static_cast<long long>(p.stamp_rt_ns),
+            at->tip.x(), at->tip.y(), at->tip.z());
+        std::fflush(log);
       }
     }
     const auto now = Clock::now();
@@ -501,6 +477,8 @@ int run_track_live(const TrackLiveOptions& opt) {
         done = opt.duration_s <= 0.0;
         ti = targets.size() - 1;
       } else {
+        speed = speed_of(targets[ti]);
+        servo.set_speed(speed);
         servo.set_target(targets[ti].image_mm);
       }
       target_t0 = now;
@@ -525,6 +503,7 @@ int run_track_live(const TrackLiveOptions& opt) {
   acq.join();
   ana.join();
   if (log != nullptr) std::fclose(log);
+  if (port_log != nullptr) std::fclose(port_log);
   s.command(CommandCode::kStop);
   if (!opt.keep_enabled) s.command(CommandCode::kShutdown);
   std::printf(
@@ -540,8 +519,8 @@ int run_track_live(const TrackLiveOptions& opt) {
   std::printf(
       "latency volume → GOAL sent: median %.1f ms, p95 %.1f ms; → applied by the "
       "controller: median %.1f ms, p95 %.1f ms (STATE-rate resolution)\n",
-      percentile(lat_sent_ms, 0.5), percentile(lat_sent_ms, 0.95), percentile(lat_applied_ms, 0.5),
-      percentile(lat_applied_ms, 0.95));
+      percentile(lat_sent_ms, 50), percentile(lat_sent_ms, 95), percentile(lat_applied_ms, 50),
+      percentile(lat_applied_ms, 95));
   const bool reached = !final_errors.empty() && final_errors.back() >= 0.0;
   return g_stop.load() ? 1 : (reached ? 0 : 1);
 }

@@ -31,7 +31,7 @@ struct TrackLiveOptions {
   std::string image_frame = "Image";
   std::string robot_frame = "Robot";
   std::vector<double> targets;  ///< x,y,z triples [mm, image frame]
-  std::string targets_file;     ///< CSV: x,y,z[,dwell_s] per line
+  std::string targets_file;     ///< CSV: x,y,z[,dwell_s[,speed_mm_s]] per line
   double dwell_s = 8.0;         ///< per target
   double speed_mm_s = 0.0;      ///< GOAL speed limit (0: the board's)
   double gain = 0.8;
@@ -40,7 +40,8 @@ struct TrackLiveOptions {
   std::string board;      ///< the controller's board (for --online-port)
   bool online_port = false;
   double duration_s = 0.0;  ///< 0: until the targets are done (or interrupted)
-  std::string log;          ///< CSV per analysed volume
+  std::string log;          ///< CSV per analysed volume (wall_ns, stamp_ns: wall clock [ns])
+  std::string port_log;     ///< CSV per port estimate sent: wall_ns, port x, y, z [mm], accepted
   int depth_axis = 1;
   bool no_start = false;      ///< skip startup and home (the robot is ready)
   bool keep_enabled = false;  ///< at the end: stop and hold instead of shutting down

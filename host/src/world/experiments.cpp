@@ -108,7 +108,6 @@ ExperimentReport run_velocity(const fw::Board& board, const ExperimentOptions& o
   const Eigen::Vector3d to_p{40, 50, 90};
   const Eigen::Vector3d from_i = image_point_from_paper(from_p, d);
   const Eigen::Vector3d to_i = image_point_from_paper(to_p, d);
-  const Eigen::Vector3d u = (to_i - from_i).normalized();
   const double length = (to_i - from_i).norm();
   std::vector<std::pair<double, double>> runs;  // speed, waypoint spacing
   for (double v : opt.speeds_mm_s) {
@@ -128,44 +127,53 @@ ExperimentReport run_velocity(const fw::Board& board, const ExperimentOptions& o
     w.set_target(to_i);
     // The tool point moves at v; the tip a little slower through the port's lever.
     w.run_for(1.5 * length / v + opt.settle_s);
-    Traverse tr;
+    const auto& log = w.samples();
+    Traverse tr =
+        traverse_stats(std::span<const Sample>(log).subspan(first), t_start, from_i, to_i);
     tr.speed_mm_s = v;
     tr.waypoint_spacing_mm = spacing;
-    const auto& log = w.samples();
-    double last_out = t_start;
-    bool rose = false;
-    for (std::size_t i = first; i < log.size(); ++i) {
-      const Sample& s = log[i];
-      const Eigen::Vector3d e = s.true_tip_image - to_i;
-      tr.overshoot_mm = std::max(tr.overshoot_mm, e.dot(u));
-      const Eigen::Vector3d rel = s.true_tip_image - from_i;
-      tr.max_lateral_mm = std::max(tr.max_lateral_mm, (rel - rel.dot(u) * u).norm());
-      if (e.norm() > kSettleBandMm) last_out = s.t_s;
-      if (!rose && rel.dot(u) >= 0.9 * length) {
-        rose = true;
-        tr.rise_s = s.t_s - t_start;
-      }
-    }
-    tr.settling_s = last_out - t_start;
-    // Dynamic overshoot: past where the tip came to rest (the mean of the last second).
-    Eigen::Vector3d rest = Eigen::Vector3d::Zero();
-    int n_rest = 0;
-    for (std::size_t i = first; i < log.size(); ++i) {
-      if (log[i].t_s >= log.back().t_s - 1.0) {
-        rest += log[i].true_tip_image;
-        ++n_rest;
-      }
-    }
-    if (n_rest > 0) {
-      rest /= n_rest;
-      const double rest_u = (rest - to_i).dot(u);
-      tr.overshoot_past_rest_mm = std::max(0.0, tr.overshoot_mm - std::max(0.0, rest_u));
-    }
-    tr.final_error_mm = log.empty() ? 0.0 : log.back().true_error_mm;
-    tr.log.assign(log.begin() + static_cast<std::ptrdiff_t>(first), log.end());
     r.traverses.push_back(std::move(tr));
   }
   return r;
+}
+
+Traverse traverse_stats(std::span<const Sample> log, double t_start_s,
+                        const Eigen::Vector3d& from_i, const Eigen::Vector3d& to_i) {
+  Traverse tr;
+  if (log.empty()) return tr;
+  const Eigen::Vector3d u = (to_i - from_i).normalized();
+  const double length = (to_i - from_i).norm();
+  double last_out = t_start_s;
+  bool rose = false;
+  for (const Sample& s : log) {
+    const Eigen::Vector3d e = s.true_tip_image - to_i;
+    tr.overshoot_mm = std::max(tr.overshoot_mm, e.dot(u));
+    const Eigen::Vector3d rel = s.true_tip_image - from_i;
+    tr.max_lateral_mm = std::max(tr.max_lateral_mm, (rel - rel.dot(u) * u).norm());
+    if (e.norm() > kSettleBandMm) last_out = s.t_s;
+    if (!rose && rel.dot(u) >= 0.9 * length) {
+      rose = true;
+      tr.rise_s = s.t_s - t_start_s;
+    }
+  }
+  tr.settling_s = last_out - t_start_s;
+  // Dynamic overshoot: past where the tip came to rest (the mean of the last second).
+  Eigen::Vector3d rest = Eigen::Vector3d::Zero();
+  int n_rest = 0;
+  for (const Sample& s : log) {
+    if (s.t_s >= log.back().t_s - 1.0) {
+      rest += s.true_tip_image;
+      ++n_rest;
+    }
+  }
+  if (n_rest > 0) {
+    rest /= n_rest;
+    const double rest_u = (rest - to_i).dot(u);
+    tr.overshoot_past_rest_mm = std::max(0.0, tr.overshoot_mm - std::max(0.0, rest_u));
+  }
+  tr.final_error_mm = log.back().true_error_mm;
+  tr.log.assign(log.begin(), log.end());
+  return tr;
 }
 
 ExperimentReport run_port(const fw::Board& board, const ExperimentOptions& opt) {

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,12 @@ ExperimentReport run_table1(const fw::Board& board, const ExperimentOptions& opt
 ExperimentReport run_rotation(const fw::Board& board, const ExperimentOptions& opt);
 ExperimentReport run_velocity(const fw::Board& board, const ExperimentOptions& opt);
 ExperimentReport run_port(const fw::Board& board, const ExperimentOptions& opt);
+
+/// Fig. 9's figures of one traverse from `from_i` to `to_i` [mm, image frame]: `log` holds its
+/// samples from the moment it was commanded at `t_start_s`; its last second is where the tip
+/// came to rest. (Also used by the real-time run, on samples joined from the processes' logs.)
+Traverse traverse_stats(std::span<const Sample> log, double t_start_s,
+                        const Eigen::Vector3d& from_i, const Eigen::Vector3d& to_i);
 
 /// Statistics of the samples in [t0, t1) [s] against their target.
 HoldStats hold_stats(const std::vector<Sample>& log, double t0_s, double t1_s, int depth_axis);

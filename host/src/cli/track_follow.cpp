@@ -1,0 +1,360 @@
+#include "cli/track_follow.hpp"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+#include <variant>
+
+#include "board/board_loader.hpp"
+#include "calib/frame_yaml.hpp"
+#include "cli/accuracy_stats.hpp"
+#include "cli/host_port.hpp"
+#include "cli/latest_slot.hpp"
+#include "cli/session_client.hpp"
+#include "cli/session_startup.hpp"
+#include "igtl/client.hpp"
+#include "igtl/messages.hpp"
+#include "igtl/server.hpp"
+#include "kinematics/factory.hpp"
+#include "link/host_link.hpp"
+#include "sonoservo/protocol/describe.hpp"
+#include "sonoservo/protocol/mac.hpp"
+#include "sonoservo/protocol_io/keyfile.hpp"
+#include "world/probe_follow.hpp"
+
+#ifndef SONOSERVO_ARM_BOARD
+#define SONOSERVO_ARM_BOARD "boards/arm5.yaml"
+#endif
+
+namespace sonoservo::host {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using protocol::CommandCode;
+using protocol::Mode;
+using world::Iso;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int /*sig*/) {
+  g_stop.store(true);
+}
+
+int fail(const std::string& msg, int code = 1) {
+  std::fprintf(stderr, "sonoservo track follow: %s\n", msg.c_str());
+  return code;
+}
+
+// One marker pose from the tracker and when it was measured.
+struct MarkerFrame {
+  Iso T_T_M = Iso::Identity();
+  std::int64_t taken_mono_ns = 0;
+  std::uint64_t seq = 0;
+};
+
+}  // namespace
+
+CLI::App* add_track_follow_command(CLI::App& track, TrackFollowOptions& opt) {
+  auto* c = track.add_subcommand(
+      "follow",
+      "probe following: a freehand probe's marker pose in over OpenIGTLink, GOALs out through "
+      "the report's T_GOAL chain (position only on the 5-DOF arm)");
+  c->add_option("--igtl", opt.igtl, "OpenIGTLink server to connect to (HOST:PORT)");
+  c->add_option("--igtl-listen", opt.igtl_listen, "be the OpenIGTLink server on this port")
+      ->check(CLI::Range(0, 65535));
+  c->add_option("--controller", opt.controller, "the controller's UDP address HOST:PORT");
+  c->add_option("--key", opt.key, "pre-shared key file")->required();
+  c->add_option("--calibration", opt.calibration,
+                "frame-graph YAML: Tracker→EndEffector, FreehandProbe→FreehandMarker, "
+                "RobotProbeGoal→FreehandProbe, RobotProbe→Tracker")
+      ->required();
+  c->add_option("--board", opt.board, "the controller's board file (default: the 5-DOF arm)");
+  c->add_option("--device", opt.device, "the marker's TRANSFORM / POSITION device name");
+  c->add_option("--max-age-ms", opt.max_age_ms, "a marker pose older than this is not seen")
+      ->check(CLI::Range(1.0, 5000.0));
+  c->add_option("--speed", opt.speed_mm_s, "GOAL speed limit [mm/s] (0: the board's)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--alpha", opt.alpha, "α of the goal filter (1: no filter)")
+      ->check(CLI::Range(0.01, 1.0));
+  c->add_option("--beta", opt.beta, "β of the goal filter")->check(CLI::Range(0.0, 1.0));
+  c->add_option("--lead", opt.lead_s, "the goal leads the filtered motion by this [s]")
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--duration", opt.duration_s, "seconds (0: until interrupted)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--log", opt.log, "CSV per tracker frame");
+  c->add_flag("--no-start", opt.no_start, "the robot is ready: skip start-up, home, view pose");
+  c->add_flag("--keep-enabled", opt.keep_enabled, "at the end stop and hold, do not shut down");
+  c->add_flag("--quiet", opt.quiet, "print only errors and the summary");
+  return c;
+}
+
+int run_track_follow(const TrackFollowOptions& opt) {
+  // Options and files first: nothing starts until they are good.
+  std::string error;
+  protocol_io::Address addr;
+  if (!protocol_io::parse_endpoint(opt.controller, protocol::kDefaultPort, addr, error)) {
+    return fail("--controller: expected HOST:PORT: " + error, 2);
+  }
+  if (opt.device.empty() || opt.device.size() > igtl::kMaxDeviceName) {
+    return fail("--device: an OpenIGTLink device name has 1 to 20 characters", 2);
+  }
+  std::string igtl_host;
+  int igtl_port = 0;
+  if (opt.igtl_listen < 0 && !split_host_port(opt.igtl, igtl_host, igtl_port)) {
+    return fail("--igtl: expected HOST:PORT, got '" + opt.igtl + "'", 2);
+  }
+  calib::FrameGraph graph;
+  {
+    std::ifstream f(opt.calibration);
+    if (!f) return fail(opt.calibration + ": cannot open");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    if (!calib::from_yaml(ss.str(), opt.calibration, graph, error)) return fail(error);
+  }
+  world::FollowChain chain;
+  if (!world::follow_chain_from_graph(graph, chain, error)) {
+    return fail(opt.calibration + ": " + error);
+  }
+  const std::string board_path = opt.board.empty() ? SONOSERVO_ARM_BOARD : opt.board;
+  fw::Board board;
+  if (!fw::load_board(board_path, board, error)) return fail(error);
+  fw::KinematicsStorage kin_storage;
+  const fw::Kinematics* kin = fw::make_kinematics(board.kinematics, kin_storage);
+  if (kin == nullptr) return fail(board_path + ": kinematics could not be built");
+  if (!protocol::crypto_init()) return fail("libsodium failed to initialise");
+  protocol::Key key{};
+  if (!protocol_io::load_key_file(opt.key, key, error)) return fail(error);
+
+  HostLink link(key, protocol::EndpointConfig{});
+  if (!link.open(addr, error)) return fail(error);
+  SessionClient s(link, opt.quiet);
+  if (!s.wait_for([&link] { return link.endpoint().established(); }, 3.0) ||
+      !s.wait_for([&s] { return s.states > 0; }, 2.0)) {
+    return fail("no session with the controller at " + opt.controller +
+                " (not running, or a different key)");
+  }
+  if (!bring_up(s, {opt.no_start, true, 20.0}, error)) return fail(error);
+  if (!opt.quiet) {
+    std::printf(
+        "track follow: following %s; position only: the goal is T_GOAL's translation, the "
+        "probe's roll about its axis is not controlled (a %zu-joint arm)\n",
+        opt.device.c_str(), board.n_joints);
+    std::fflush(stdout);
+  }
+
+  // Acquisition thread: OpenIGTLink in, the goal pose out.
+  LatestSlot<MarkerFrame> frames;
+  std::mutex send_m;
+  std::optional<Iso> goal_to_send;
+  std::atomic<bool> running{true};
+  std::atomic<std::uint64_t> other_devices{0};
+  std::unique_ptr<igtl::Client> client;
+  std::unique_ptr<igtl::Server> server;
+  if (opt.igtl_listen >= 0) {
+    server = std::make_unique<igtl::Server>();
+    if (!server->open("0.0.0.0", opt.igtl_listen, error)) return fail(error);
+  } else {
+    client = std::make_unique<igtl::Client>();
+    if (!client->connect(igtl_host, igtl_port, error) && !client->connected() && !opt.quiet) {
+      std::printf("OpenIGTLink: %s; retrying\n", error.c_str());
+    }
+  }
+  const std::int64_t rt_minus_mono = wall_clock_ns() - session_now_ns();
+  // The sender's stamp when it is on this machine's clock (within 1 s), else arrival.
+  const auto taken = [rt_minus_mono](std::int64_t stamp_rt_ns) {
+    const std::int64_t now_mono = session_now_ns();
+    const std::int64_t from_stamp = stamp_rt_ns - rt_minus_mono;
+    return (stamp_rt_ns != 0 && std::llabs(from_stamp - now_mono) < 1'000'000'000) ? from_stamp
+                                                                                   : now_mono;
+  };
+  std::thread acq([&] {
+    std::vector<igtl::Message> inbox;
+    std::uint64_t seq = 0;
+    while (running.load()) {
+      inbox.clear();
+      if (server) {
+        server->poll(inbox, 5);
+      } else {
+        client->poll(inbox, 5);
+      }
+      for (igtl::Message& m : inbox) {
+        MarkerFrame f;
+        if (auto* tm = std::get_if<igtl::TransformMsg>(&m)) {
+          if (tm->device != opt.device) {
+            other_devices.fetch_add(1);
+            continue;
+          }
+          f.T_T_M = tm->T;
+          f.taken_mono_ns = taken(tm->timestamp_ns);
+        } else if (auto* pm = std::get_if<igtl::PositionMsg>(&m)) {
+          if (pm->device != opt.device) {
+            other_devices.fetch_add(1);
+            continue;
+          }
+          f.T_T_M = world::iso_of(pm->position_mm, pm->orientation.normalized());
+          f.taken_mono_ns = taken(pm->timestamp_ns);
+        } else {
+          continue;
+        }
+        if (!f.T_T_M.matrix().allFinite()) continue;
+        f.seq = ++seq;
+        frames.put(f);
+      }
+      std::optional<Iso> g;
+      {
+        std::lock_guard<std::mutex> lock(send_m);
+        std::swap(g, goal_to_send);
+      }
+      if (g) {
+        if (server) {
+          server->send_transform("GoalToRobotBase", *g, wall_clock_ns());
+        } else {
+          client->send_transform("GoalToRobotBase", *g, wall_clock_ns());
+        }
+      }
+    }
+  });
+
+  // Control loop (this thread).
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  struct StateAt {
+    std::int64_t t_ns;
+    fw::JointVector q;
+  };
+  std::deque<StateAt> history;
+  std::uint64_t last_states = 0;
+  world::GoalFilter filter(opt.alpha, opt.beta, opt.lead_s);
+  std::FILE* log = opt.log.empty() ? nullptr : std::fopen(opt.log.c_str(), "w");
+  if (!opt.log.empty() && log == nullptr) return fail("cannot write " + opt.log);
+  if (log != nullptr) {
+    std::fprintf(log, "wall_ns,frame_age_ms,goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,mode\n");
+  }
+  const auto t0 = Clock::now();
+  auto next_print = t0 + std::chrono::seconds(1);
+  auto next_invalid = t0;
+  std::int64_t last_frame_ns = 0;
+  std::vector<double> latency_ms;
+  std::uint64_t goals = 0;
+  std::uint64_t invalid_goals = 0;
+  std::uint64_t lost_events = 0;
+  bool seen = false;
+  Eigen::Vector3d last_sent = Eigen::Vector3d::Zero();  // the last valid goal
+  bool have_sent = false;
+  MarkerFrame f;
+  while (!g_stop.load()) {
+    s.pump();
+    if (s.states != last_states) {
+      last_states = s.states;
+      StateAt st{s.state.time_ns, fw::JointVector::Zero()};
+      for (std::size_t i = 0; i < s.state.n_joints && i < protocol::kMaxJoints; ++i) {
+        st.q[static_cast<Eigen::Index>(i)] = s.state.joint_position[i];
+      }
+      history.push_back(st);
+      while (history.size() > 400) history.pop_front();
+    }
+    if (s.state.mode == Mode::kFault) {
+      std::fprintf(stderr, "sonoservo track follow: the controller is in fault; stopping\n");
+      break;
+    }
+    const std::int64_t now_ns = session_now_ns();
+    if (frames.take(f, std::chrono::milliseconds(5)) && !history.empty() &&
+        now_ns - f.taken_mono_ns <= static_cast<std::int64_t>(opt.max_age_ms * 1e6)) {
+      // The end effector when the tracker took the frame (the tracker rides on it).
+      const StateAt* at = &history.back();
+      for (auto it = history.rbegin(); it != history.rend(); ++it) {
+        at = &*it;
+        if (it->t_ns <= f.taken_mono_ns) break;
+      }
+      const fw::ToolPose tp = kin->forward(at->q);
+      const Iso T_GOAL =
+          world::goal_pose(world::iso_of(tp.position_mm, tp.orientation), chain, f.T_T_M);
+      const double dt = seen && last_frame_ns > 0
+                            ? static_cast<double>(f.taken_mono_ns - last_frame_ns) * 1e-9
+                            : 0.0;
+      Eigen::Vector3d g = filter.update(T_GOAL.translation(), dt);
+      // The marker seen again far from where the robot held: approach in steps the
+      // controller's goal-step limit accepts (it refuses larger jumps between goals).
+      if (have_sent) g = world::limit_step(last_sent, g, 0.8 * board.safety.goal_step_max_mm);
+      last_sent = g;
+      have_sent = true;
+      seen = true;
+      last_frame_ns = f.taken_mono_ns;
+      s.goal({static_cast<float>(g.x()), static_cast<float>(g.y()), static_cast<float>(g.z())},
+             true, static_cast<float>(opt.speed_mm_s), f.taken_mono_ns);
+      ++goals;
+      latency_ms.push_back(static_cast<double>(session_now_ns() - f.taken_mono_ns) * 1e-6);
+      {
+        std::lock_guard<std::mutex> lock(send_m);
+        Iso G = T_GOAL;
+        G.translation() = g;
+        goal_to_send = G;
+      }
+      if (log != nullptr) {
+        std::fprintf(log, "%lld,%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s\n",
+                     static_cast<long long>(wall_clock_ns()),
+                     static_cast<double>(now_ns - f.taken_mono_ns) * 1e-6, g.x(), g.y(), g.z(),
+                     s.state.tip_position_mm[0], s.state.tip_position_mm[1],
+                     s.state.tip_position_mm[2], protocol::to_string(s.state.mode));
+      }
+    }
+    // Marker not seen: target-invalid GOALs at the tracker's pace, and the filter forgets.
+    const bool stale =
+        !seen || now_ns - last_frame_ns > static_cast<std::int64_t>(opt.max_age_ms * 1e6);
+    if (stale && Clock::now() >= next_invalid) {
+      if (seen) ++lost_events;
+      seen = false;
+      filter.reset();
+      next_invalid = Clock::now() + std::chrono::milliseconds(50);
+      s.goal({s.state.tip_position_mm[0], s.state.tip_position_mm[1], s.state.tip_position_mm[2]},
+             false, 0.F, now_ns);
+      ++invalid_goals;
+    }
+    const auto now = Clock::now();
+    if (opt.duration_s > 0.0 && std::chrono::duration<double>(now - t0).count() >= opt.duration_s) {
+      break;
+    }
+    if (!opt.quiet && now >= next_print) {
+      next_print += std::chrono::seconds(1);
+      std::printf(
+          "  %5.1f s  marker %s  goals %llu (%llu target-invalid)  dropped %llu  mode %s\n",
+          std::chrono::duration<double>(now - t0).count(), seen ? "seen" : "NOT SEEN",
+          static_cast<unsigned long long>(goals), static_cast<unsigned long long>(invalid_goals),
+          static_cast<unsigned long long>(frames.dropped()), protocol::to_string(s.state.mode));
+      std::fflush(stdout);
+    }
+  }
+  running.store(false);
+  frames.close();
+  acq.join();
+  if (log != nullptr) std::fclose(log);
+  s.command(CommandCode::kStop);
+  if (!opt.keep_enabled) s.command(CommandCode::kShutdown);
+  const igtl::Counters& c = server ? server->counters() : client->counters();
+  const std::uint64_t bad_messages = c.malformed + c.unsupported;
+  std::printf(
+      "track follow: %llu goals from marker frames, %llu target-invalid (marker lost %llu "
+      "times), %llu frames dropped before use, %llu from other devices; OpenIGTLink: %llu "
+      "unknown, %llu malformed or unsupported, %llu disconnects\n",
+      static_cast<unsigned long long>(goals), static_cast<unsigned long long>(invalid_goals),
+      static_cast<unsigned long long>(lost_events),
+      static_cast<unsigned long long>(frames.dropped()),
+      static_cast<unsigned long long>(other_devices.load()),
+      static_cast<unsigned long long>(c.unknown), static_cast<unsigned long long>(bad_messages),
+      static_cast<unsigned long long>(c.disconnects));
+  std::printf("latency tracker frame → GOAL sent: median %.1f ms, p95 %.1f ms\n",
+              percentile(latency_ms, 50), percentile(latency_ms, 95));
+  return g_stop.load() ? 1 : (goals > 0 ? 0 : 1);
+}
+
+}  // namespace sonoservo::host

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# `sonoservo sim world --scene following` + `sonoservo track follow` across processes: the real
+# controller on the simulated 5-DOF arm, a simulated optical tracker on its end effector
+# publishing the freehand probe's marker over OpenIGTLink on loopback, and the follower sending
+# GOALs through the report's T_GOAL chain. The marker is occluded for 3 s: the follower sends
+# target-invalid GOALs and the robot must hold. Bad options and calibrations are refused.
+# Usage: track_follow_test.sh SONOSERVO SONOSERVO_CTL
+set -uo pipefail
+host=$1
+ctl=$2
+here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=test_lib.sh
+source "$here/test_lib.sh"
+dir=$(mktemp -d)
+world_pid=
+cleanup() {
+  [ -n "$world_pid" ] && kill "$world_pid" 2>/dev/null && wait "$world_pid" 2>/dev/null
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+
+# 1. Following with an occlusion 10–13 s into the scan.
+"$host" sim world --scene following --ctl "$ctl" --key "$dir/k.key" \
+  --ctl-port-file "$dir/ctl.port" --igtl-port 0 --igtl-port-file "$dir/igtl.port" \
+  --calibration-out "$dir/cal.yaml" --truth-log "$dir/truth.csv" --occlude 10,13 \
+  --duration 90 >"$dir/world.out" 2>&1 &
+world_pid=$!
+for _ in $(seq 100); do
+  [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ] && break
+  sleep 0.1
+done
+if [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ]; then
+  out=$(timeout 80 "$host" track follow --key "$dir/k.key" \
+    --controller "127.0.0.1:$(cat "$dir/ctl.port")" --igtl "127.0.0.1:$(cat "$dir/igtl.port")" \
+    --calibration "$dir/cal.yaml" --duration 28 --log "$dir/follow.csv" --quiet 2>&1)
+  rc=$?
+  kill "$world_pid" 2>/dev/null
+  wait "$world_pid" 2>/dev/null
+  world_pid=
+  goals=$(grep -o '^track follow: [0-9]* goals' <<<"$out" | awk '{print $3}')
+  lost=$(grep -o 'marker lost [0-9]* times' <<<"$out" | awk '{print $3}')
+  if [ "$rc" = 0 ] && [ "${goals:-0}" -gt 100 ]; then ok "track follow sent $goals goals from marker frames"
+  else bad "track follow (exit $rc): $out; world: $(cat "$dir/world.out")"; fi
+  if [ "${lost:-0}" -ge 1 ]; then ok "the occlusion was seen ($lost time(s))"
+  else bad "no marker loss reported: $out"; fi
+  if grep -q 'latency tracker frame → GOAL sent: median' <<<"$out"; then ok "latency reported"
+  else bad "no latency line: $out"; fi
+  rms=$(grep -o 'RMS [0-9.]* mm' "$dir/world.out" | awk '{print $2}')
+  if [ -n "$rms" ] && awk -v r="$rms" 'BEGIN {exit !(r < 1.5)}'; then
+    ok "following error RMS $rms mm (truth, after 3 s, marker seen)"
+  else bad "following error: $(cat "$dir/world.out")"; fi
+  moved=$(grep -o 'moved while occluded: [0-9.]* mm' "$dir/world.out" | awk '{print $4}')
+  if [ -n "$moved" ] && awk -v m="$moved" 'BEGIN {exit !(m < 0.5)}'; then
+    ok "the robot held while the marker was hidden (moved $moved mm)"
+  else bad "hold while occluded: $(cat "$dir/world.out")"; fi
+else
+  bad "sim world --scene following did not start: $(cat "$dir/world.out")"
+fi
+
+# 2. Refusals.
+expect_exit_with "bad --igtl" 2 "HOST:PORT" "$host" track follow --key "$dir/k.key" \
+  --calibration "$dir/cal.yaml" --igtl nowhere
+printf 'transforms:\n  - {from: Tracker, to: EndEffector, matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}\n' \
+  >"$dir/short.yaml"
+expect_exit_with "calibration without the phantom link" 1 "short.yaml" "$host" track follow \
+  --key "$dir/k.key" --calibration "$dir/short.yaml"
+expect_exit_with "following scene on a port robot" 1 "without a port" "$host" sim world \
+  --scene following --ctl "$ctl" --key "$dir/k.key" \
+  --board "$here/../../boards/phantom_premium_1_5.yaml" --duration 1
+
+echo "track_follow_test: $pass passed, $fail failed"
+[ "$fail" = 0 ]
