@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <variant>
 
 #include "sonoservo/protocol/describe.hpp"
@@ -21,6 +22,12 @@ std::int64_t wall_clock_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
+}
+
+std::int64_t stamp_to_session_ns(std::int64_t stamp_rt_ns, std::int64_t rt_minus_mono_ns) {
+  const std::int64_t now = session_now_ns();
+  const std::int64_t from_stamp = stamp_rt_ns - rt_minus_mono_ns;
+  return (stamp_rt_ns != 0 && std::llabs(from_stamp - now) < 1'000'000'000) ? from_stamp : now;
 }
 
 void SessionClient::say(const char* fmt, ...) const {

@@ -18,6 +18,10 @@ namespace sonoservo::host {
 std::int64_t session_now_ns();
 /// Wall-clock time [ns since the Unix epoch] (system_clock): OpenIGTLink timestamps.
 std::int64_t wall_clock_ns();
+/// A sender's wall-clock stamp [ns] on the session clock: `stamp_rt_ns` − `rt_minus_mono_ns`
+/// (wall_clock_ns() − session_now_ns(), taken once) when that is within 1 s of now (the
+/// sender shares this machine's clock), else now (a stamp of 0 or another machine's clock).
+std::int64_t stamp_to_session_ns(std::int64_t stamp_rt_ns, std::int64_t rt_minus_mono_ns);
 
 /// Pumps the link and keeps what a scripted host needs to know: the latest STATE, ACK/NACK of
 /// the command in flight, fault events. Prints refusals and raised faults unless quiet.

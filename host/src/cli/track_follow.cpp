@@ -170,12 +170,8 @@ int run_track_follow(const TrackFollowOptions& opt) {
     }
   }
   const std::int64_t rt_minus_mono = wall_clock_ns() - session_now_ns();
-  // The sender's stamp when it is on this machine's clock (within 1 s), else arrival.
   const auto taken = [rt_minus_mono](std::int64_t stamp_rt_ns) {
-    const std::int64_t now_mono = session_now_ns();
-    const std::int64_t from_stamp = stamp_rt_ns - rt_minus_mono;
-    return (stamp_rt_ns != 0 && std::llabs(from_stamp - now_mono) < 1'000'000'000) ? from_stamp
-                                                                                   : now_mono;
+    return stamp_to_session_ns(stamp_rt_ns, rt_minus_mono);
   };
   std::thread acq([&] {
     std::vector<igtl::Message> inbox;

@@ -260,13 +260,7 @@ int run_track_live(const TrackLiveOptions& opt) {
           v.vol.geometry.direction.setIdentity();
           v.offset_mm = T4.topRightCorner<3, 1>();
           v.stamp_rt_ns = im->timestamp_ns;
-          const std::int64_t now_mono = session_now_ns();
-          const std::int64_t from_stamp = im->timestamp_ns - rt_minus_mono;
-          // Trust the sender's stamp when it is on this machine's clock (within 1 s).
-          v.taken_mono_ns =
-              (im->timestamp_ns != 0 && std::llabs(from_stamp - now_mono) < 1'000'000'000)
-                  ? from_stamp
-                  : now_mono;
+          v.taken_mono_ns = stamp_to_session_ns(im->timestamp_ns, rt_minus_mono);
           volumes.put(v);
         } else if (auto* pm = std::get_if<igtl::PointMsg>(&m)) {
           if (!pm->points.empty()) {
