@@ -12,7 +12,7 @@ if(NOT TARGET sonoservo::OpenIGTLink)
     INTERFACE_INCLUDE_DIRECTORIES "${OpenIGTLink_INCLUDE_DIRS}")
 endif()
 
-add_library(sonoservo_igtl STATIC codec.cpp tcp.cpp peer.cpp server.cpp client.cpp)
+add_library(sonoservo_igtl STATIC codec.cpp codec_encode.cpp tcp.cpp peer.cpp server.cpp client.cpp)
 # Users include "igtl/server.hpp", "igtl/client.hpp".
 target_include_directories(sonoservo_igtl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(sonoservo_igtl PUBLIC sonoservo_volume sonoservo_protocol_io Eigen3::Eigen

@@ -1,8 +1,8 @@
 // OpenIGTLink packing and unpacking through the library's own classes (igtl::MessageHeader,
-// igtl::TransformMessage, ImageMessage, PositionMessage, PointMessage, StatusMessage) and its
-// C header struct; no hand-written wire format. The checks here are the ones the library leaves
-// out (body sizes, string terminators, sub-volumes, finite numbers), made before any library call
-// could read past a buffer.
+// igtl::TransformMessage, ImageMessage, PositionMessage, PointMessage, StatusMessage,
+// SensorMessage) and its C header struct; no hand-written wire format. The checks here are the ones
+// the library leaves out (body sizes, string terminators, sub-volumes, finite numbers), made before
+// any library call could read past a buffer.
 #pragma once
 
 #include <cstddef>
@@ -96,12 +96,16 @@ bool encode(const TransformMsg& m, Packed& out, std::string& error);
 bool encode(const PositionMsg& m, Packed& out, std::string& error);
 bool encode(const PointMsg& m, Packed& out, std::string& error);
 bool encode(const StatusMsg& m, Packed& out, std::string& error);
+bool encode(const SensorMsg& m, Packed& out, std::string& error);
 /// IMAGE from a volume; index → reference is T_ref_image · v.geometry.T_space_index().
 bool encode_image(const std::string& device, const volume::Volume& v,
                   const Eigen::Isometry3d& T_ref_image, std::int64_t timestamp_ns, Packed& out,
                   std::string& error);
 bool encode(const ImageMsg& m, Packed& out, std::string& error);
 bool encode(const Message& m, Packed& out, std::string& error);
+
+/// The IGTL unit field for millivolts (milli- volt, built with igtl::Unit).
+std::uint64_t unit_millivolt();
 
 /// Header timestamp (seconds << 32 | fraction) ↔ nanoseconds, via the library's converters.
 std::int64_t timestamp_to_ns(std::uint64_t raw);

@@ -76,7 +76,20 @@ struct StatusMsg {
   std::string status;
 };
 
-using Message = std::variant<ImageMsg, TransformMsg, PositionMsg, PointMsg, StatusMsg>;
+/// SENSOR: up to 255 readings of one device (a hydrophone's energy, a force sensor's axes),
+/// with the IGTL 64-bit unit field (igtl_unit.h; 0 = no unit, see unit_millivolt()).
+struct SensorMsg {
+  std::string device;
+  std::int64_t timestamp_ns = 0;
+  std::uint64_t unit = 0;
+  std::uint8_t status = 0;  ///< reserved by the specification: read as received, sent as 0
+  std::vector<double> values;
+};
+
+/// Most readings one SENSOR holds (its length field is one byte).
+inline constexpr std::size_t kMaxSensorValues = 255;
+
+using Message = std::variant<ImageMsg, TransformMsg, PositionMsg, PointMsg, StatusMsg, SensorMsg>;
 
 /// What an endpoint has seen since it was opened. Never reset.
 struct Counters {
@@ -85,6 +98,7 @@ struct Counters {
   std::uint64_t positions = 0;
   std::uint64_t points = 0;
   std::uint64_t statuses = 0;
+  std::uint64_t sensors = 0;
   std::uint64_t unknown = 0;      ///< well-framed messages of types not handled (STRING, GET_*…)
   std::uint64_t unsupported = 0;  ///< handled types in a form not handled (non-u8 image, 2-D
                                   ///< sub-volume, header version 2, short POSITION, …)

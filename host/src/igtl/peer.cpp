@@ -22,6 +22,7 @@ struct CountType {
   void operator()(const PositionMsg&) const { ++c.positions; }
   void operator()(const PointMsg&) const { ++c.points; }
   void operator()(const StatusMsg&) const { ++c.statuses; }
+  void operator()(const SensorMsg&) const { ++c.sensors; }
 };
 
 }  // namespace

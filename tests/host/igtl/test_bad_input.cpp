@@ -129,7 +129,8 @@ TEST_F(IgtlBadInput, CrcMismatchIsCountedAndTheConnectionGoesOn) {
 
 TEST_F(IgtlBadInput, WellFramedBadBodiesAreSkipped) {
   // A TRANSFORM of the wrong size, a POSITION without quaternion, a POINT with a name that has
-  // no terminator, an int16 IMAGE, a header version 2 message: skipped, connection kept.
+  // no terminator, an int16 IMAGE, a header version 2 message, bad SENSORs: skipped, connection
+  // kept.
   ASSERT_TRUE(send_raw(*good_, raw_message("TRANSFORM", "T", std::vector<unsigned char>(40, 0))));
   ASSERT_TRUE(send_raw(*good_, raw_message("POSITION", "P", std::vector<unsigned char>(12, 0))));
   ASSERT_TRUE(
@@ -145,9 +146,19 @@ TEST_F(IgtlBadInput, WellFramedBadBodiesAreSkipped) {
   ASSERT_TRUE(send_raw(*good_, packed(*im)));
   ASSERT_TRUE(send_raw(
       *good_, raw_message("TRANSFORM", "T", std::vector<unsigned char>(60, 0), UINT64_MAX, 2)));
+  // SENSOR whose length byte claims more readings than the body holds (the library would read
+  // past it), one of a size no length fits, and one holding a NaN.
+  std::vector<unsigned char> sensor(10 + 8, 0);
+  sensor[0] = 200;
+  ASSERT_TRUE(send_raw(*good_, raw_message("SENSOR", "S", sensor)));
+  ASSERT_TRUE(send_raw(*good_, raw_message("SENSOR", "S", std::vector<unsigned char>(13, 0))));
+  sensor[0] = 1;
+  for (std::size_t i = 10; i < 18; ++i) sensor[i] = 0xff;  // a NaN in any byte order
+  ASSERT_TRUE(send_raw(*good_, raw_message("SENSOR", "S", sensor)));
   EXPECT_EQ(served(*server_, *good_, 4.0f), 4.0);
   const si::Counters& c = server_->counters();
-  EXPECT_EQ(c.malformed, 2u);    // TRANSFORM size, POINT terminator
+  EXPECT_EQ(c.malformed, 5u);  // TRANSFORM size, POINT terminator, 3 SENSORs
+  EXPECT_EQ(c.sensors, 0u);
   EXPECT_EQ(c.unsupported, 3u);  // short POSITION, int16 IMAGE, header version 2
   EXPECT_EQ(c.images, 0u);
   EXPECT_EQ(server_->clients(), 1u);

@@ -2,12 +2,15 @@
 #include <gtest/gtest.h>
 #include <igtlPointMessage.h>
 #include <igtlPositionMessage.h>
+#include <igtlSensorMessage.h>
 #include <igtlStatusMessage.h>
 #include <igtlTimeStamp.h>
+#include <igtl_unit.h>
 #include <igtl_util.h>
 
 #include <cstring>
 
+#include "igtl/codec.hpp"
 #include "igtl_test_support.hpp"
 
 namespace si = sonoservo::igtl;
@@ -114,8 +117,22 @@ TEST(IgtlLibraryPeer, ServerDecodesEveryTypeExactly) {
   im->Pack();
   ASSERT_TRUE(igtl_test::library_send(*peer, *im));
 
+  // SENSOR: a hydrophone's two readings in millivolts.
+  ::igtl::SensorMessage::Pointer sn = ::igtl::SensorMessage::New();
+  sn->SetDeviceName("Hydrophone");
+  sn->SetLength(2);
+  ::igtl::Unit::Pointer mv = ::igtl::Unit::New();
+  mv->SetPrefix(IGTL_UNIT_PREFIX_MILLI);
+  mv->Append(IGTL_UNIT_SI_DERIVED_VOLT, 1);
+  sn->SetUnit(mv);
+  sn->SetValue(0, 7.68);
+  sn->SetValue(1, -4.5);
+  stamp(*sn);
+  sn->Pack();
+  ASSERT_TRUE(igtl_test::library_send(*peer, *sn));
+
   std::vector<si::Message> got;
-  ASSERT_TRUE(igtl_test::poll_until(server, got, [&] { return got.size() >= 5; }));
+  ASSERT_TRUE(igtl_test::poll_until(server, got, [&] { return got.size() >= 6; }));
   EXPECT_EQ(server.clients(), 1u);
 
   auto transforms = of_type<si::TransformMsg>(got);
@@ -174,12 +191,20 @@ TEST(IgtlLibraryPeer, ServerDecodesEveryTypeExactly) {
                   .head<3>()
                   .isApprox(Eigen::Vector3d(10, -5, 30), 1e-5));
 
+  auto sensors = of_type<si::SensorMsg>(got);
+  ASSERT_EQ(sensors.size(), 1u);
+  EXPECT_EQ(sensors[0]->device, "Hydrophone");
+  EXPECT_EQ(sensors[0]->timestamp_ns, expected_ns());
+  EXPECT_EQ(sensors[0]->unit, si::unit_millivolt());
+  EXPECT_EQ(sensors[0]->values, (std::vector<double>{7.68, -4.5}));
+
   const si::Counters& c = server.counters();
   EXPECT_EQ(c.transforms, 1u);
   EXPECT_EQ(c.positions, 1u);
   EXPECT_EQ(c.points, 1u);
   EXPECT_EQ(c.statuses, 1u);
   EXPECT_EQ(c.images, 1u);
+  EXPECT_EQ(c.sensors, 1u);
   EXPECT_EQ(c.malformed + c.unknown + c.unsupported, 0u);
   EXPECT_EQ(c.connects, 1u);
 }

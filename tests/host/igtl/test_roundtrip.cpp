@@ -31,6 +31,7 @@ std::vector<si::Message> all_types(std::int64_t ts) {
   v.emplace_back(si::PointMsg{
       "Target", ts, {{"Tip", "Targets", {1, 2, 3}, 2.5}, {"Entry", "Targets", {-1, 0.5, 9}, 0}}});
   v.emplace_back(si::StatusMsg{"Tracker", ts, 1, 7, "", "tracking"});
+  v.emplace_back(si::SensorMsg{"EptEnergy", ts, si::unit_millivolt(), 0, {7.68, -0.5, 1e-3}});
   return v;
 }
 
@@ -77,6 +78,11 @@ void expect_same(const si::Message& want, const si::Message& got) {
     EXPECT_EQ(s->subcode, r.subcode);
     EXPECT_EQ(s->error_name, r.error_name);
     EXPECT_EQ(s->status, r.status);
+  } else if (const auto* se = std::get_if<si::SensorMsg>(&want)) {
+    const auto& r = std::get<si::SensorMsg>(got);
+    EXPECT_EQ(se->device, r.device);
+    EXPECT_EQ(se->unit, r.unit);
+    EXPECT_EQ(se->values, r.values);  // float64 on the wire: exact
   }
   std::visit(
       [&](const auto& w) {
@@ -113,14 +119,15 @@ TEST(IgtlRoundTrip, ServerAndClientExchangeEveryType) {
   ASSERT_EQ(got.size(), msgs.size());
   for (std::size_t i = 0; i < msgs.size(); ++i) expect_same(msgs[i], got[i]);
 
-  EXPECT_EQ(server.counters().sent, 5u);
-  EXPECT_EQ(client.counters().sent, 5u);
+  EXPECT_EQ(server.counters().sent, 6u);
+  EXPECT_EQ(client.counters().sent, 6u);
   for (const si::Counters* c : {&server.counters(), &client.counters()}) {
     EXPECT_EQ(c->images, 1u);
     EXPECT_EQ(c->transforms, 1u);
     EXPECT_EQ(c->positions, 1u);
     EXPECT_EQ(c->points, 1u);
     EXPECT_EQ(c->statuses, 1u);
+    EXPECT_EQ(c->sensors, 1u);
     EXPECT_EQ(c->malformed + c->unknown + c->unsupported + c->stalled, 0u);
   }
 }
@@ -206,6 +213,9 @@ TEST(IgtlCodec, RefusesWhatIgtlCannotCarry) {
   EXPECT_FALSE(si::encode(si::StatusMsg{"S", 0, 1, 0, "AnErrorNameOf20Chars", ""}, p, why));
   EXPECT_FALSE(si::encode(
       si::PointMsg{"P", 0, {{std::string(64, 'n'), "", Eigen::Vector3d::Zero(), 0}}}, p, why));
+  EXPECT_FALSE(si::encode(si::SensorMsg{"S", 0, 0, 0, std::vector<double>(256, 1.0)}, p, why));
+  EXPECT_FALSE(si::encode(
+      si::SensorMsg{"S", 0, 0, 0, {1.0, std::numeric_limits<double>::infinity()}}, p, why));
   volume::Volume v16;
   volume::VolumeGeometry g;
   g.dims = {4, 4, 4};
