@@ -212,8 +212,9 @@ if(TARGET sonoservo_calib)
   set_tests_properties(calib.accuracy_targets PROPERTIES TIMEOUT 300)
 endif()
 
-# `sonoservo console` (host/src/cli/console_*): menu grammar, sentences, accuracy statistics.
-sonoservo_test(test_console host/cli/test_console.cpp)
+# `sonoservo console` (host/src/cli/console_*): menu grammar, sentences, accuracy statistics;
+# and the host threads' bounded queue (cli/bounded_queue.hpp).
+sonoservo_test(test_console host/cli/test_console.cpp host/cli/test_bounded_queue.cpp)
 target_link_libraries(test_console PRIVATE sonoservo_host)
 
 # The simulation-truth shared-memory file (protocol_io/sim_truth.hpp), and the real controller

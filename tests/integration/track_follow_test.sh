@@ -3,7 +3,10 @@
 # controller on the simulated 5-DOF arm, a simulated optical tracker on its end effector
 # publishing the freehand probe's marker over OpenIGTLink on loopback, and the follower sending
 # GOALs through the report's T_GOAL chain. The marker is occluded for 3 s: the follower sends
-# target-invalid GOALs and the robot must hold. Bad options and calibrations are refused.
+# target-invalid GOALs and the robot must hold. Then the technician holds the probe still for
+# 14 s: the follower sees it and runs an EPT scan on the SENSOR energy readings. B-mode alignment
+# runs throughout on the two probes' image dots (POINT). Bad options and calibrations are
+# refused.
 # Usage: track_follow_test.sh SONOSERVO SONOSERVO_CTL
 set -uo pipefail
 host=$1
@@ -19,11 +22,11 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# 1. Following with an occlusion 10–13 s into the scan.
+# 1. Following with an occlusion 10–13 s into the scan, and a hold at 15–29 s.
 "$host" sim world --scene following --ctl "$ctl" --key "$dir/k.key" \
   --ctl-port-file "$dir/ctl.port" --igtl-port 0 --igtl-port-file "$dir/igtl.port" \
   --calibration-out "$dir/cal.yaml" --truth-log "$dir/truth.csv" --occlude 10,13 \
-  --duration 90 >"$dir/world.out" 2>&1 &
+  --hold 15,14 --bmode --duration 90 >"$dir/world.out" 2>&1 &
 world_pid=$!
 for _ in $(seq 100); do
   [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ] && break
@@ -32,7 +35,7 @@ done
 if [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ]; then
   out=$(timeout 80 "$host" track follow --key "$dir/k.key" \
     --controller "127.0.0.1:$(cat "$dir/ctl.port")" --igtl "127.0.0.1:$(cat "$dir/igtl.port")" \
-    --calibration "$dir/cal.yaml" --duration 28 --log "$dir/follow.csv" --quiet 2>&1)
+    --calibration "$dir/cal.yaml" --duration 34 --ept --bmode --log "$dir/follow.csv" --quiet 2>&1)
   rc=$?
   kill "$world_pid" 2>/dev/null
   wait "$world_pid" 2>/dev/null
@@ -45,10 +48,19 @@ if [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ]; then
   else bad "no marker loss reported: $out"; fi
   if grep -q 'latency tracker frame → GOAL sent: median' <<<"$out"; then ok "latency reported"
   else bad "no latency line: $out"; fi
-  rms=$(grep -o 'RMS [0-9.]* mm' "$dir/world.out" | awk '{print $2}')
+  rms=$(grep '^following error (true' "$dir/world.out" | grep -o 'RMS [0-9.]* mm' | awk '{print $2}')
   if [ -n "$rms" ] && awk -v r="$rms" 'BEGIN {exit !(r < 1.5)}'; then
     ok "following error RMS $rms mm (truth, after 3 s, marker seen)"
   else bad "following error: $(cat "$dir/world.out")"; fi
+  corr=$(grep -o 'EPT: done;.*correction ([-0-9., ]*) mm' <<<"$out" | grep -o '([-0-9., ]*)' | tr -d '() ')
+  if [ -n "$corr" ] && awk -F, -v c="$corr" 'BEGIN {split(c, a, ","); exit !(sqrt(a[1]^2 + a[2]^2 + a[3]^2) < 1.5)}'; then
+    ok "EPT scanned during the hold: correction ($corr) mm"
+  else bad "EPT did not complete: $out"; fi
+  used=$(grep -o 'B-mode: [0-9]* image pairs received, [0-9]* used' <<<"$out" | awk '{print $6}')
+  if [ "${used:-0}" -gt 100 ]; then ok "B-mode alignment used $used image pairs"
+  else bad "B-mode alignment: $out"; fi
+  if grep -q 'following error before the hold: RMS' "$dir/world.out"; then ok "error around the hold reported"
+  else bad "no before/after-hold line: $(cat "$dir/world.out")"; fi
   moved=$(grep -o 'moved while occluded: [0-9.]* mm' "$dir/world.out" | awk '{print $4}')
   if [ -n "$moved" ] && awk -v m="$moved" 'BEGIN {exit !(m < 0.5)}'; then
     ok "the robot held while the marker was hidden (moved $moved mm)"
@@ -58,6 +70,8 @@ else
 fi
 
 # 2. Refusals.
+expect_exit_with "EPT step over its range" 2 "ept-step" "$host" track follow --key "$dir/k.key" \
+  --calibration "$dir/cal.yaml" --ept --ept-range 1 --ept-step 2
 expect_exit_with "bad --igtl" 2 "HOST:PORT" "$host" track follow --key "$dir/k.key" \
   --calibration "$dir/cal.yaml" --igtl nowhere
 printf 'transforms:\n  - {from: Tracker, to: EndEffector, matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}\n' \

@@ -222,6 +222,7 @@ struct FollowingRun {
   std::string label;
   world::FollowingOptions options;
   world::FollowingResult result;
+  bool lockstep = true;  ///< the true bias is known (the real-time run does not return it)
 };
 
 void following(const std::vector<FollowingRun>& runs, Out& o, report::Plot& plot) {
@@ -229,8 +230,9 @@ void following(const std::vector<FollowingRun>& runs, Out& o, report::Plot& plot
   o.line("");
   o.line(
       "| run | probe speed mm/s | tracker | RMS error mm | mean mm | max mm | frames seen | "
-      "held while occluded (motion mm) | EPT correction mm |");
-  o.line("|---|---|---|---|---|---|---|---|---|");
+      "held while occluded (motion mm) | bias (lateral, elevation, axial) mm | EPT correction mm "
+      "| B-mode correction mm (pairs used) |");
+  o.line("|---|---|---|---|---|---|---|---|---|---|---|");
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const world::FollowingResult& r = runs[i].result;
     const world::FollowingOptions& fo = runs[i].options;
@@ -240,11 +242,25 @@ void following(const std::vector<FollowingRun>& runs, Out& o, report::Plot& plot
     const std::string ept = !fo.ept    ? std::string("—")
                             : r.ept_ok ? xyz(r.ept_correction_mm, 2)
                                        : "failed: " + r.ept_error;
-    o.line("| " + runs[i].label + " | " + f2(fo.speed_mm_s) + " | " + f2(fo.tracker_rate_hz) +
-           " Hz, " + f2(fo.tracker_point_rms_mm) + " mm RMS | " + f2(r.rms_mm) + " | " +
-           f2(r.mean_mm) + " | " + f2(r.max_mm) + " | " + std::to_string(r.visible_frames) +
-           " of " + std::to_string(r.frames) + " | " + f2(r.moved_while_occluded_mm) + " | " + ept +
-           (ok ? " |" : " | **missed** |"));
+    std::string bmode = "—";
+    if (fo.bmode) {
+      bmode = xyz(r.bmode_correction_mm, 2);
+      bmode += " (";
+      bmode += std::to_string(r.bmode_used);
+      bmode += " of ";
+      bmode += std::to_string(r.bmode_images);
+      bmode += ")";
+    }
+    std::string row = "| ";
+    row.append(runs[i].label).append(" | ").append(f2(fo.speed_mm_s)).append(" | ");
+    row.append(f2(fo.tracker_rate_hz)).append(" Hz, ").append(f2(fo.tracker_point_rms_mm));
+    row.append(" mm RMS | ").append(f2(r.rms_mm)).append(" | ").append(f2(r.mean_mm));
+    row.append(" | ").append(f2(r.max_mm)).append(" | ").append(std::to_string(r.visible_frames));
+    row.append(" of ").append(std::to_string(r.frames)).append(" | ");
+    row.append(f2(r.moved_while_occluded_mm)).append(" | ");
+    row.append(runs[i].lockstep ? xyz(r.bias_mm, 2) : std::string("—")).append(" | ");
+    row.append(ept).append(" | ").append(bmode).append(ok ? " |" : " | **missed** |");
+    o.line(row);
   }
   o.line("");
   if (runs.size() > 1) {
@@ -252,7 +268,12 @@ void following(const std::vector<FollowingRun>& runs, Out& o, report::Plot& plot
         "EPT: the technician holds the probe still while the robot scans across its beam "
         "(±4 mm, both lateral axes, there and back, about 12 s); the energy peak corrects the "
         "lateral part of the chain's calibration error (docs/following.md). It cannot see the "
-        "error along the beam.");
+        "error along the beam. B-mode: both probes image the phantom's wires (a real second "
+        "probe is assumed; the report's was a mock); the images' in-plane disagreement, less the "
+        "servo error the encoders show, is integrated (3 s) into a goal correction while the "
+        "probe moves; its correction is in the goal frame (lateral, elevation, axial), EPT's in "
+        "the robot base frame. It cannot see the elevation error. Bias: the mean of actual − "
+        "desired in the robot probe's frame.");
   }
   o.line(
       "Position only: the controller does not control orientation, so on the 5-DOF arm the "
@@ -436,13 +457,33 @@ int run_experiment(const ExperimentCmdOptions& opt) {
     std::vector<FollowingRun> runs;
     notes.clear();
     if (rt) {
-      RealtimeFollowing rf = realtime_following(ro);
-      runs.push_back({"real time", rf.options, std::move(rf.result)});
-      runs.back().result.error = std::move(rf.error);
-      notes = std::move(rf.notes);
+      // The default calibration errors with an occlusion; then (not with --quick) the freehand
+      // ultrasound calibration 1.5 mm off with a 14 s hold, without and with each correction.
+      std::vector<std::pair<std::string, world::FollowingOptions>> variants = {
+          {"real time", world::FollowingOptions{}}};
+      if (!opt.quick) {
+        world::FollowingOptions off;
+        off.us_calibration_mm = 1.5;
+        variants.emplace_back("real time, US calibration 1.5 mm off", off);
+        off.ept = true;
+        variants.emplace_back("real time, the same + EPT", off);
+        off.ept = false;
+        off.bmode = true;
+        variants.emplace_back("real time, the same + B-mode", off);
+        off.ept = true;
+        variants.emplace_back("real time, the same + B-mode + EPT", off);
+      }
+      for (const auto& [label, variant] : variants) {
+        RealtimeFollowing rf = realtime_following(ro, variant);
+        runs.push_back({label, rf.options, std::move(rf.result)});
+        runs.back().result.error = std::move(rf.error);
+        runs.back().lockstep = false;
+        for (std::string& n : rf.notes) notes.push_back(std::move(n));
+      }
     } else {
       // The default calibration errors, with and without EPT, then a freehand ultrasound
-      // calibration 1.5 mm off (a lateral bias EPT can see), with and without.
+      // calibration 1.5 mm off (a lateral bias EPT can see), with and without, and with B-mode
+      // alignment alone and with EPT.
       runs.push_back({"calibration errors of docs/calibration.md", fo, {}});
       // The EPT runs at full length even for --quick (the scan alone takes 12 s; the
       // lock-step following costs about 10 ms of computing per simulated second).
@@ -455,6 +496,12 @@ int run_experiment(const ExperimentCmdOptions& opt) {
       runs.push_back({"US calibration 1.5 mm off", full, {}});
       runs.back().options.us_calibration_mm = 1.5;
       runs.push_back({"US calibration 1.5 mm off + EPT", runs.back().options, {}});
+      runs.back().options.ept = true;
+      // B-mode alignment (the report's second loop), alone and with EPT.
+      runs.push_back({"US calibration 1.5 mm off + B-mode", runs.back().options, {}});
+      runs.back().options.ept = false;
+      runs.back().options.bmode = true;
+      runs.push_back({"US calibration 1.5 mm off + B-mode + EPT", runs.back().options, {}});
       runs.back().options.ept = true;
       for (FollowingRun& fr : runs) fr.result = world::run_following(arm, fr.options);
     }

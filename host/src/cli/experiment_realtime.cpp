@@ -340,27 +340,53 @@ RealtimeReport realtime_port(const RealtimeOptions& opt) {
   return out;
 }
 
-RealtimeFollowing realtime_following(const RealtimeOptions& opt) {
+RealtimeFollowing realtime_following(const RealtimeOptions& opt,
+                                     const world::FollowingOptions& variant) {
   RealtimeFollowing out;
   world::FollowingOptions& fo = out.options;
   fo.seed = opt.seed;
+  fo.us_calibration_mm = variant.us_calibration_mm;
+  fo.ept = variant.ept;
+  fo.bmode = variant.bmode;
+  const bool held = variant.ept || variant.bmode ||
+                    variant.us_calibration_mm != world::FollowingOptions{}.us_calibration_mm;
   const double follow_s = opt.quick ? 15.0 : 40.0;
-  // Occlusion in sim world's time (the tracker starts after its ports and homes the arm).
-  fo.occlude_from_s = opt.quick ? 10.0 : 25.0;
-  fo.occlude_to_s = fo.occlude_from_s + 2.0;
-  fo.duration_s = follow_s;
-  progress(opt, "following: sim world --scene following + track follow", follow_s + 15.0);
-  Run run(opt, "following");
+  // Occlusion or hold in sim world's time (the tracker starts after its ports and homes the
+  // arm). The hold lasts the still second, the scan and a margin.
+  const double hold_for = 14.0;
+  fo.ept_at_s = held ? (opt.quick ? 4.0 : 10.0) : -1.0;
+  fo.occlude_from_s = held ? -1.0 : (opt.quick ? 10.0 : 25.0);
+  fo.occlude_to_s = held ? -1.0 : fo.occlude_from_s + 2.0;
+  fo.duration_s = held ? std::max(follow_s, fo.ept_at_s + hold_for + 8.0) : follow_s;
+  const double run_s = fo.duration_s;
+  std::string label = "following";
+  if (held)
+    label += fo.ept && fo.bmode ? " (hold, B-mode, EPT)"
+             : fo.ept           ? " (hold, EPT)"
+             : fo.bmode         ? " (hold, B-mode)"
+                                : " (hold)";
+  progress(opt, label + ": sim world --scene following + track follow", run_s + 15.0);
+  std::string run_name = held ? "following_hold" : "following";
+  if (fo.bmode) run_name += "_bmode";
+  if (fo.ept) run_name += "_ept";
+  Run run(opt, run_name);
   if (!run.open(out.error)) return out;
-  const std::vector<std::string> world_extra = {
-      "--scene",       "following",
-      "--duration",    num(follow_s + kTrackerMarginS, 0),
-      "--occlude",     num(fo.occlude_from_s, 1) + "," + num(fo.occlude_to_s, 1),
-      "--probe-speed", num(fo.speed_mm_s, 1)};
+  std::vector<std::string> world_extra = {
+      "--scene",       "following",           "--duration",     num(run_s + kTrackerMarginS, 0),
+      "--probe-speed", num(fo.speed_mm_s, 1), "--us-cal-error", num(fo.us_calibration_mm, 2)};
+  if (fo.bmode) world_extra.emplace_back("--bmode");
+  if (held) {
+    world_extra.insert(world_extra.end(), {"--hold", num(fo.ept_at_s, 1) + "," + num(hold_for, 1)});
+  } else {
+    world_extra.insert(world_extra.end(),
+                       {"--occlude", num(fo.occlude_from_s, 1) + "," + num(fo.occlude_to_s, 1)});
+  }
   if (!run.start_world(world_extra, false, out.error)) return out;
   int status = 0;
-  if (!run.run_tracker("follow", {"--duration", num(follow_s, 1)}, follow_s + kTrackerMarginS,
-                       status, out.error)) {
+  std::vector<std::string> tracker_extra = {"--duration", num(run_s, 1)};
+  if (fo.ept) tracker_extra.emplace_back("--ept");
+  if (fo.bmode) tracker_extra.emplace_back("--bmode");
+  if (!run.run_tracker("follow", tracker_extra, run_s + kTrackerMarginS, status, out.error)) {
     return out;
   }
   Csv t;
@@ -404,8 +430,10 @@ RealtimeFollowing realtime_following(const RealtimeOptions& opt) {
       res.moved_while_occluded_mm =
           std::max(res.moved_while_occluded_mm, (act - occl_start).norm());
     }
-    // Statistics after 3 s of following, while the marker is seen and 1 s after it returns.
+    // Statistics after 3 s of following, while the marker is seen and 1 s after it returns;
+    // not during the hold (an EPT scan moves the robot across the beam) nor 1 s after.
     if (ts < t_follow + fo.settle_s || !visible || ts < last_hidden + 1.0) continue;
+    if (held && ts >= fo.ept_at_s && ts < fo.ept_at_s + hold_for + 1.0) continue;
     sq += e * e;
     sum += e;
     ++n;
@@ -421,7 +449,46 @@ RealtimeFollowing realtime_following(const RealtimeOptions& opt) {
   out.notes.push_back("following: frames are the truth log's rows (sim world's rate); " +
                       std::to_string(n) + " counted from t = " + f2(t_follow + fo.settle_s) +
                       " s (sim world's clock), track follow exit " + std::to_string(status));
-  if (!occl_marked) out.notes.push_back("following: the occlusion window was not reached");
+  if (!held && !occl_marked) {
+    out.notes.push_back("following: the occlusion window was not reached");
+  }
+  if (fo.ept) {
+    // track follow's summary: "EPT: done; ...; correction (x, y, z) mm".
+    const std::string tail = run.tracker_out();
+    const std::size_t at = tail.find("EPT: done;");
+    const std::size_t c0 = at == std::string::npos ? at : tail.find("correction (", at);
+    Eigen::Vector3d corr = Eigen::Vector3d::Zero();
+    if (c0 != std::string::npos && std::sscanf(tail.c_str() + c0, "correction (%lf, %lf, %lf)",
+                                               &corr.x(), &corr.y(), &corr.z()) == 3) {
+      res.ept_ok = true;
+      res.ept_correction_mm = corr;
+    } else {
+      const std::size_t e0 = tail.find("EPT: ");
+      res.ept_error = e0 == std::string::npos ? "no EPT summary from track follow"
+                                              : tail.substr(e0, tail.find('\n', e0) - e0);
+    }
+    res.ept_duration_s = hold_for;
+  }
+  if (fo.bmode) {
+    // "B-mode: N image pairs received, M used (...); correction (x, y, z) mm in the goal frame".
+    const std::string tail = run.tracker_out();
+    const std::size_t at = tail.find("B-mode: ");
+    unsigned long long received = 0;
+    std::size_t used = 0;
+    const std::size_t c0 = at == std::string::npos ? at : tail.find("correction (", at);
+    Eigen::Vector3d corr = Eigen::Vector3d::Zero();
+    if (c0 != std::string::npos &&
+        std::sscanf(tail.c_str() + at, "B-mode: %llu image pairs received, %zu used", &received,
+                    &used) == 2 &&
+        std::sscanf(tail.c_str() + c0, "correction (%lf, %lf, %lf)", &corr.x(), &corr.y(),
+                    &corr.z()) == 3) {
+      res.bmode_images = static_cast<std::size_t>(received);
+      res.bmode_used = used;
+      res.bmode_correction_mm = corr;
+    } else {
+      out.notes.push_back("following: no B-mode summary from track follow");
+    }
+  }
   return out;
 }
 

@@ -56,7 +56,11 @@ RealtimeReport realtime_rotation(const RealtimeOptions& opt);
 RealtimeReport realtime_velocity(const RealtimeOptions& opt);
 /// The port 5 mm off: eq. 2, the closed loop, the closed loop with the online estimate.
 RealtimeReport realtime_port(const RealtimeOptions& opt);
-/// Probe following (`sim world --scene following` + `track follow`).
-RealtimeFollowing realtime_following(const RealtimeOptions& opt);
+/// Probe following (`sim world --scene following` + `track follow`). `variant` gives the
+/// freehand ultrasound calibration's error (us_calibration_mm) and EPT (ept: the technician
+/// holds still for 14 s from ept_at_s and the follower runs with --ept); either one replaces the
+/// occlusion with that hold, so that runs with and without EPT count the same windows.
+RealtimeFollowing realtime_following(const RealtimeOptions& opt,
+                                     const world::FollowingOptions& variant = {});
 
 }  // namespace sonoservo::host

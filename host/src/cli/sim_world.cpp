@@ -98,6 +98,16 @@ CLI::App* add_sim_world_command(CLI::App& sim, SimWorldOptions& opt) {
   c->add_option("--occlude", opt.occlude_s, "following: from,to [s]: the marker is hidden")
       ->delimiter(',')
       ->expected(2);
+  c->add_option("--hold", opt.hold_s,
+                "following: at,for [s]: the technician holds the probe still (for EPT)")
+      ->delimiter(',')
+      ->expected(2);
+  c->add_flag("--bmode", opt.bmode,
+              "following: publish the dots of the phantom's wires in both probes' B-mode images "
+              "(POINT RobotBmode, FreehandBmode; 25 Hz)");
+  c->add_option("--us-cal-error", opt.us_cal_error_mm,
+                "following: error of the freehand probe's ultrasound calibration [mm]")
+      ->check(CLI::Range(0.0, 10.0));
   return c;
 }
 

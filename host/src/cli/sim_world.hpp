@@ -44,6 +44,9 @@ struct SimWorldOptions {
   double tracker_rms_mm = 0.23;     ///< its point noise (3-D RMS)
   double probe_speed_mm_s = 10.0;   ///< the freehand probe's peak speed
   std::vector<double> occlude_s{};  ///< from,to [s]: the marker is hidden in this window
+  std::vector<double> hold_s{};     ///< at,for [s]: the technician holds the probe still
+  double us_cal_error_mm = 0.36;    ///< size of the freehand ultrasound calibration's error
+  bool bmode = false;               ///< publish both probes' B-mode image dots (POINT)
 };
 
 CLI::App* add_sim_world_command(CLI::App& sim, SimWorldOptions& opt);

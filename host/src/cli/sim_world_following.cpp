@@ -5,7 +5,14 @@
 // (four points at 0.23 mm RMS, fitted to a pose) and publishes it as OpenIGTLink TRANSFORM
 // "ProbeToTracker" (T_Tracker_FreehandMarker), stamped with the frame's time, only while
 // the marker is in view and not occluded (a tracker reports nothing for a marker it cannot
-// see). The scene is world/probe_follow.hpp's, the same one the lock-step experiment uses.
+// see). The robot probe's received ultrasound energy (world/ept_scan.hpp's simulated beam, the
+// report's Table 2) goes out as SENSOR "EptEnergy" [mV] every 10 ms, for `track follow --ept`;
+// `--hold at,for` has the technician hold the probe still meanwhile (the figure of eight
+// pauses). With `--bmode` it publishes, at 25 Hz, where the phantom's wires cross each probe's
+// image plane (world/bmode_align.hpp's simulated phantom and noise) as POINT "RobotBmode" and
+// "FreehandBmode" (x lateral, z axial in each image, y 0; both with the images' common stamp):
+// the dots an image-processing front end would extract; the images themselves are not sent.
+// The scene is world/probe_follow.hpp's, the same one the lock-step experiment uses.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
@@ -22,8 +29,10 @@
 #include "cli/session_client.hpp"
 #include "cli/sim_controller.hpp"
 #include "cli/sim_world.hpp"
+#include "igtl/codec.hpp"
 #include "igtl/server.hpp"
 #include "kinematics/factory.hpp"
+#include "world/bmode_align.hpp"
 #include "world/probe_follow.hpp"
 
 #ifndef SONOSERVO_ARM_BOARD
@@ -97,6 +106,15 @@ int run_sim_world_following(const SimWorldOptions& opt) {
   fo.tracker_point_rms_mm = opt.tracker_rms_mm;
   fo.speed_mm_s = opt.probe_speed_mm_s;
   fo.seed = opt.seed;
+  fo.us_calibration_mm = opt.us_cal_error_mm;
+  // The technician holds the probe still in [hold_at, hold_at + hold_for): the pattern pauses.
+  const double hold_at = opt.hold_s.size() == 2 ? opt.hold_s[0] : -1.0;
+  const double hold_for = opt.hold_s.size() == 2 ? opt.hold_s[1] : 0.0;
+  if (hold_for < 0.0) return fail("--hold: the duration must not be negative");
+  const auto pattern_clock = [&](double t) {
+    if (hold_at < 0.0 || t < hold_at) return t;
+    return t < hold_at + hold_for ? hold_at : t - hold_for;
+  };
   if (opt.occlude_s.size() == 2) {
     fo.occlude_from_s = opt.occlude_s[0];
     fo.occlude_to_s = opt.occlude_s[1];
@@ -160,8 +178,31 @@ int run_sim_world_following(const SimWorldOptions& opt) {
   auto next_frame = t_start;
   std::optional<Clock::time_point> scan_t0;  // the scan starts when the robot reaches the view
   std::mt19937_64 rng(opt.seed);
+  std::mt19937_64 beam_rng(opt.seed ^ 0xE97ULL);
+  const world::BeamOptions beam;
+  igtl::SensorMsg energy_msg{"EptEnergy", 0, igtl::unit_millivolt(), 0, {0.0}};
+  std::uint64_t energies = 0;
+  const world::BmodeOptions bmode_opt;
+  const std::vector<world::BmodeWire> wires =
+      opt.bmode ? world::bmode_phantom_wires(scene.desired(0.0) * scene.T_F_R.inverse(), bmode_opt)
+                : std::vector<world::BmodeWire>{};
+  std::mt19937_64 image_rng(opt.seed ^ 0xB30DEULL);
+  const auto image_period = std::chrono::milliseconds(40);
+  auto next_image = t_start;
+  std::uint64_t image_pairs = 0;
+  const auto dots_msg = [](const char* device, const std::vector<world::BmodeDot>& dots,
+                           std::int64_t stamp) {
+    igtl::PointMsg m{device, stamp, {}};
+    for (std::size_t i = 0; i < dots.size(); ++i) {
+      m.points.push_back({"dot" + std::to_string(i), "Bmode",
+                          Eigen::Vector3d(dots[i].x(), 0.0, dots[i].y()), 0.5});
+    }
+    return m;
+  };
   std::vector<igtl::Message> inbox;
   Stats stats;
+  Stats before_hold;  // the same, split around the hold
+  Stats after_hold;
   std::uint64_t frames = 0;
   std::uint64_t sent = 0;
   Eigen::Vector3d occl_start = Eigen::Vector3d::Zero();
@@ -181,7 +222,8 @@ int run_sim_world_following(const SimWorldOptions& opt) {
       if (!scan_t0 && (actual - scene.T_B_E0.translation()).norm() < 2.0) scan_t0 = now;
       const double t = scan_t0 ? std::chrono::duration<double>(now - *scan_t0).count() : 0.0;
       const bool occluded = scan_t0 && t >= fo.occlude_from_s && t < fo.occlude_to_s;
-      const Iso T_T_M = scene.marker_in_tracker(T_B_E, t);
+      const double tau = pattern_clock(t);
+      const Iso T_T_M = scene.marker_in_tracker(T_B_E, tau);
       // Seen: in the tracker's field of measurement (it rides on the robot, so a robot that
       // holds while the freehand probe moves on can lose it) and not occluded.
       const bool seen = world::FollowingScene::in_view(T_T_M) && !occluded;
@@ -197,10 +239,35 @@ int run_sim_world_following(const SimWorldOptions& opt) {
         }
       }
       if (scan_t0) {
-        const Eigen::Vector3d desired = scene.desired(t).translation();
+        const Iso R_des = scene.desired(tau);
+        const Eigen::Vector3d desired = R_des.translation();
         const double e = (actual - desired).norm();
-        // Statistics while the marker is seen, from 1 s after it was last lost.
-        if (t >= fo.settle_s && seen && t - last_unseen_t >= 1.0) stats.add(e);
+        if (opt.bmode && now >= next_image && server.clients() > 0) {
+          next_image += image_period;
+          if (next_image < now) next_image = now + image_period;
+          // Both images at this instant, from the true poses.
+          const std::int64_t stamp = wall_clock_ns();
+          server.send(dots_msg(
+              "RobotBmode", world::simulate_bmode_dots(wires, T_B_E, bmode_opt, image_rng), stamp));
+          server.send(dots_msg("FreehandBmode",
+                               world::simulate_bmode_dots(wires, R_des * scene.T_F_R.inverse(),
+                                                          bmode_opt, image_rng),
+                               stamp));
+          ++image_pairs;
+        }
+        if (server.clients() > 0) {
+          energy_msg.timestamp_ns = wall_clock_ns();
+          energy_msg.values[0] =
+              world::received_energy(R_des * scene.T_F_R.inverse(), actual, beam, beam_rng);
+          if (server.send(energy_msg) > 0) ++energies;
+        }
+        // Statistics while the marker is seen, from 1 s after it was last lost; not during the
+        // hold (an EPT scan moves the robot across the beam on purpose) nor 1 s after.
+        const bool in_hold = hold_at >= 0.0 && t >= hold_at && t < hold_at + hold_for + 1.0;
+        if (t >= fo.settle_s && seen && t - last_unseen_t >= 1.0 && !in_hold) {
+          stats.add(e);
+          if (hold_at >= 0.0) (t < hold_at ? before_hold : after_hold).add(e);
+        }
         if (occluded && t >= fo.occlude_from_s + 0.5) {
           if (!occl_marked) occl_start = actual;
           occl_marked = true;
@@ -227,9 +294,10 @@ int run_sim_world_following(const SimWorldOptions& opt) {
   if (!opt.quiet) {
     const double n = stats.n > 0 ? static_cast<double>(stats.n) : 1.0;
     std::printf(
-        "sim world (following): %llu tracker frames, %llu TRANSFORMs sent, %zu client(s), "
-        "controller exit %d\n",
+        "sim world (following): %llu tracker frames, %llu TRANSFORMs, %llu SENSORs and %llu "
+        "B-mode image pairs sent, %zu client(s), controller exit %d\n",
         static_cast<unsigned long long>(frames), static_cast<unsigned long long>(sent),
+        static_cast<unsigned long long>(energies), static_cast<unsigned long long>(image_pairs),
         server.clients(), status);
     if (stats.n > 0) {
       std::printf(
@@ -241,6 +309,15 @@ int run_sim_world_following(const SimWorldOptions& opt) {
       std::printf("following error: no samples (the robot never reached the view pose)\n");
     }
     if (occl_marked) std::printf("moved while occluded: %.2f mm\n", moved_occluded);
+    const auto rms = [](const Stats& st) {
+      return st.n > 0 ? std::sqrt(st.sq / static_cast<double>(st.n)) : 0.0;
+    };
+    if (before_hold.n > 0 && after_hold.n > 0) {
+      std::printf(
+          "following error before the hold: RMS %.2f mm over %zu samples; after it: RMS %.2f "
+          "mm over %zu samples\n",
+          rms(before_hold), before_hold.n, rms(after_hold), after_hold.n);
+    }
   }
   return 0;
 }

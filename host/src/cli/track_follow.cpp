@@ -18,6 +18,7 @@
 #include "board/board_loader.hpp"
 #include "calib/frame_yaml.hpp"
 #include "cli/accuracy_stats.hpp"
+#include "cli/bounded_queue.hpp"
 #include "cli/host_port.hpp"
 #include "cli/latest_slot.hpp"
 #include "cli/session_client.hpp"
@@ -30,6 +31,8 @@
 #include "sonoservo/protocol/describe.hpp"
 #include "sonoservo/protocol/mac.hpp"
 #include "sonoservo/protocol_io/keyfile.hpp"
+#include "world/bmode_align.hpp"
+#include "world/ept_follow.hpp"
 #include "world/probe_follow.hpp"
 
 #ifndef SONOSERVO_ARM_BOARD
@@ -61,6 +64,42 @@ struct MarkerFrame {
   std::int64_t taken_mono_ns = 0;
   std::uint64_t seq = 0;
 };
+
+// One energy reading and when it was taken (session clock).
+struct EnergyReading {
+  double value = 0.0;
+  std::int64_t taken_mono_ns = 0;
+};
+
+// One image pair's dots (lateral x, axial z [mm], each in its probe's image) and when both
+// images were taken (session clock).
+struct DotPair {
+  std::vector<world::BmodeDot> robot;
+  std::vector<world::BmodeDot> freehand;
+  std::int64_t taken_mono_ns = 0;
+};
+
+std::vector<world::BmodeDot> dots_of(const igtl::PointMsg& m) {
+  std::vector<world::BmodeDot> d;
+  d.reserve(m.points.size());
+  for (const igtl::PointMsg::Point& p : m.points)
+    d.emplace_back(p.position_mm.x(), p.position_mm.z());
+  return d;
+}
+
+const char* phase_name(world::EptFollower::Phase p) {
+  switch (p) {
+    case world::EptFollower::Phase::kWaiting:
+      return "waiting for the probe to be still";
+    case world::EptFollower::Phase::kScanning:
+      return "scanning";
+    case world::EptFollower::Phase::kDone:
+      return "done";
+    case world::EptFollower::Phase::kGaveUp:
+      return "gave up";
+  }
+  return "?";
+}
 
 }  // namespace
 
@@ -95,6 +134,18 @@ CLI::App* add_track_follow_command(CLI::App& track, TrackFollowOptions& opt) {
   c->add_flag("--no-start", opt.no_start, "the robot is ready: skip start-up, home, view pose");
   c->add_flag("--keep-enabled", opt.keep_enabled, "at the end stop and hold, do not shut down");
   c->add_flag("--quiet", opt.quiet, "print only errors and the summary");
+  c->add_flag("--ept", opt.ept,
+              "EPT: when the freehand probe is still for 1 s, scan across its beam and correct "
+              "the goals by the energy peak");
+  c->add_option("--ept-device", opt.ept_device, "EPT: the energy's SENSOR device name");
+  c->add_flag("--bmode", opt.bmode,
+              "B-mode alignment: correct the goals by the two probes' image dots (POINT "
+              "RobotBmode, FreehandBmode)");
+  c->add_option("--ept-range", opt.ept_range_mm, "EPT: scan ± this [mm]")
+      ->check(CLI::Range(0.5, 10.0));
+  c->add_option("--ept-step", opt.ept_step_mm, "EPT: step [mm]")->check(CLI::Range(0.1, 5.0));
+  c->add_option("--ept-dwell", opt.ept_dwell_s, "EPT: time per step [s]")
+      ->check(CLI::Range(0.05, 5.0));
   return c;
 }
 
@@ -105,8 +156,13 @@ int run_track_follow(const TrackFollowOptions& opt) {
   if (!protocol_io::parse_endpoint(opt.controller, protocol::kDefaultPort, addr, error)) {
     return fail("--controller: expected HOST:PORT: " + error, 2);
   }
-  if (opt.device.empty() || opt.device.size() > igtl::kMaxDeviceName) {
-    return fail("--device: an OpenIGTLink device name has 1 to 20 characters", 2);
+  if (opt.device.empty() || opt.device.size() > igtl::kMaxDeviceName || opt.ept_device.empty() ||
+      opt.ept_device.size() > igtl::kMaxDeviceName ||
+      opt.bmode_robot_device == opt.bmode_freehand_device) {
+    return fail("--device, --ept-device: an OpenIGTLink device name has 1 to 20 characters", 2);
+  }
+  if (opt.ept && opt.ept_step_mm > opt.ept_range_mm) {
+    return fail("--ept-step must not exceed --ept-range", 2);
   }
   std::string igtl_host;
   int igtl_port = 0;
@@ -154,6 +210,8 @@ int run_track_follow(const TrackFollowOptions& opt) {
 
   // Acquisition thread: OpenIGTLink in, the goal pose out.
   LatestSlot<MarkerFrame> frames;
+  BoundedQueue<EnergyReading> energy(512);  // 5 s of 100 Hz readings
+  BoundedQueue<DotPair> dot_pairs(64);      // 2.5 s of 25 Hz image pairs
   std::mutex send_m;
   std::optional<Iso> goal_to_send;
   std::atomic<bool> running{true};
@@ -176,6 +234,9 @@ int run_track_follow(const TrackFollowOptions& opt) {
   std::thread acq([&] {
     std::vector<igtl::Message> inbox;
     std::uint64_t seq = 0;
+    DotPair pending;
+    std::int64_t robot_stamp = -1;
+    std::int64_t freehand_stamp = -2;
     while (running.load()) {
       inbox.clear();
       if (server) {
@@ -185,6 +246,30 @@ int run_track_follow(const TrackFollowOptions& opt) {
       }
       for (igtl::Message& m : inbox) {
         MarkerFrame f;
+        if (auto* pm = std::get_if<igtl::PointMsg>(&m);
+            pm != nullptr && opt.bmode &&
+            (pm->device == opt.bmode_robot_device || pm->device == opt.bmode_freehand_device)) {
+          // The two images' dots, paired by their common timestamp.
+          const bool robot = pm->device == opt.bmode_robot_device;
+          (robot ? pending.robot : pending.freehand) = dots_of(*pm);
+          (robot ? robot_stamp : freehand_stamp) = pm->timestamp_ns;
+          if (robot_stamp == freehand_stamp && robot_stamp != 0) {
+            pending.taken_mono_ns = taken(robot_stamp);
+            dot_pairs.push(std::move(pending));
+            pending = {};
+            robot_stamp = -1;
+            freehand_stamp = -2;
+          }
+          continue;
+        }
+        if (auto* sm = std::get_if<igtl::SensorMsg>(&m)) {
+          if (opt.ept && sm->device == opt.ept_device && !sm->values.empty()) {
+            energy.push({sm->values[0], taken(sm->timestamp_ns)});
+          } else {
+            other_devices.fetch_add(1);
+          }
+          continue;
+        }
         if (auto* tm = std::get_if<igtl::TransformMsg>(&m)) {
           if (tm->device != opt.device) {
             other_devices.fetch_add(1);
@@ -248,6 +333,33 @@ int run_track_follow(const TrackFollowOptions& opt) {
   Eigen::Vector3d last_sent = Eigen::Vector3d::Zero();  // the last valid goal
   bool have_sent = false;
   MarkerFrame f;
+  // The end effector's joints at a session time (the newest STATE not after it).
+  const auto q_at = [&history](std::int64_t t_ns) -> const fw::JointVector& {
+    const StateAt* at = &history.back();
+    for (auto it = history.rbegin(); it != history.rend(); ++it) {
+      at = &*it;
+      if (it->t_ns <= t_ns) break;
+    }
+    return at->q;
+  };
+  world::EptFollowOptions ept_opt;
+  ept_opt.scan = {opt.ept_range_mm, opt.ept_step_mm, opt.ept_dwell_s};
+  world::EptFollower ept(ept_opt);
+  world::EptFollower::Phase ept_phase = ept.phase();
+  std::size_t ept_abandoned = 0;
+  std::vector<EnergyReading> readings;
+  // B-mode alignment: the servo error's reference is the last goal without its lead (the lead
+  // makes up the path's lag on purpose), corrections included, brought to the image's time.
+  world::BmodeAligner aligner(world::BmodeOptions{});
+  std::vector<DotPair> pairs;
+  Eigen::Vector3d ref_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ref_v = Eigen::Vector3d::Zero();
+  std::int64_t ref_ns = 0;
+  bool have_ref = false;
+  Eigen::Matrix3d R_goal_now = Eigen::Matrix3d::Identity();
+  std::int64_t last_pair_ns = 0;
+  std::uint64_t pairs_in = 0;
+  double dots_used = 0.0;
   while (!g_stop.load()) {
     s.pump();
     if (s.states != last_states) {
@@ -263,22 +375,54 @@ int run_track_follow(const TrackFollowOptions& opt) {
       std::fprintf(stderr, "sonoservo track follow: the controller is in fault; stopping\n");
       break;
     }
+    if (opt.ept && !history.empty()) {
+      // Each reading with the probe tip where the encoders put it when it was taken.
+      energy.drain(readings);
+      for (const EnergyReading& r : readings) {
+        ept.on_energy(static_cast<double>(r.taken_mono_ns) * 1e-9, r.value,
+                      kin->forward(q_at(r.taken_mono_ns)).position_mm);
+      }
+    }
+    if (opt.bmode && !history.empty()) {
+      dot_pairs.drain(pairs);
+      for (const DotPair& dp : pairs) {
+        const double dt =
+            last_pair_ns > 0
+                ? std::clamp(static_cast<double>(dp.taken_mono_ns - last_pair_ns) * 1e-9, 0.0, 0.2)
+                : 0.04;
+        last_pair_ns = dp.taken_mono_ns;
+        ++pairs_in;
+        // Not while the marker is lost, nor during an EPT scan (the robot scans on purpose).
+        if (!have_ref || !seen || ept.phase() == world::EptFollower::Phase::kScanning) continue;
+        const fw::ToolPose meas = kin->forward(q_at(dp.taken_mono_ns));
+        const Eigen::Matrix3d R_B_P = meas.orientation.toRotationMatrix();
+        const Eigen::Vector3d ref =
+            ref_mm + ref_v * (static_cast<double>(dp.taken_mono_ns - ref_ns) * 1e-9);
+        const world::BmodeAligner::Update u = aligner.update(
+            dp.robot, world::predict_robot_dots(dp.freehand, chain.T_F_R),
+            R_B_P.transpose() * (meas.position_mm - ref), dt, R_goal_now.transpose() * R_B_P);
+        if (u.used) dots_used += static_cast<double>(u.pairs);
+      }
+    }
     const std::int64_t now_ns = session_now_ns();
     if (frames.take(f, std::chrono::milliseconds(5)) && !history.empty() &&
         now_ns - f.taken_mono_ns <= static_cast<std::int64_t>(opt.max_age_ms * 1e6)) {
       // The end effector when the tracker took the frame (the tracker rides on it).
-      const StateAt* at = &history.back();
-      for (auto it = history.rbegin(); it != history.rend(); ++it) {
-        at = &*it;
-        if (it->t_ns <= f.taken_mono_ns) break;
-      }
-      const fw::ToolPose tp = kin->forward(at->q);
+      const fw::ToolPose tp = kin->forward(q_at(f.taken_mono_ns));
       const Iso T_GOAL =
           world::goal_pose(world::iso_of(tp.position_mm, tp.orientation), chain, f.T_T_M);
       const double dt = seen && last_frame_ns > 0
                             ? static_cast<double>(f.taken_mono_ns - last_frame_ns) * 1e-9
                             : 0.0;
       Eigen::Vector3d g = filter.update(T_GOAL.translation(), dt);
+      // B-mode's correction first: an EPT scan then measures what B-mode left.
+      if (opt.bmode) g += T_GOAL.linear() * aligner.correction();
+      if (opt.ept) g = ept.on_goal(static_cast<double>(f.taken_mono_ns) * 1e-9, T_GOAL, g);
+      R_goal_now = T_GOAL.linear();
+      ref_v = filter.velocity();
+      ref_mm = g - ref_v * opt.lead_s;
+      ref_ns = f.taken_mono_ns;
+      have_ref = ept.phase() != world::EptFollower::Phase::kScanning;
       // The marker seen again far from where the robot held: approach in steps the
       // controller's goal-step limit accepts (it refuses larger jumps between goals).
       if (have_sent) g = world::limit_step(last_sent, g, 0.8 * board.safety.goal_step_max_mm);
@@ -311,10 +455,30 @@ int run_track_follow(const TrackFollowOptions& opt) {
       if (seen) ++lost_events;
       seen = false;
       filter.reset();
+      if (opt.ept) ept.on_lost(static_cast<double>(now_ns) * 1e-9);
+      have_ref = false;
       next_invalid = Clock::now() + std::chrono::milliseconds(50);
       s.goal({s.state.tip_position_mm[0], s.state.tip_position_mm[1], s.state.tip_position_mm[2]},
              false, 0.F, now_ns);
       ++invalid_goals;
+    }
+    if (opt.ept && (ept.phase() != ept_phase || ept.scans_abandoned() != ept_abandoned)) {
+      if (ept.scans_abandoned() != ept_abandoned) {
+        std::printf("EPT: scan abandoned: %s\n", ept.last_failure().c_str());
+      }
+      ept_phase = ept.phase();
+      ept_abandoned = ept.scans_abandoned();
+      if (ept_phase == world::EptFollower::Phase::kScanning) {
+        std::printf("EPT: the freehand probe is still; scanning ±%.1f mm across its beam\n",
+                    opt.ept_range_mm);
+      } else if (ept_phase == world::EptFollower::Phase::kDone) {
+        const Eigen::Vector3d c = ept.result().correction_mm;
+        std::printf("EPT: correction (%.2f, %.2f, %.2f) mm (peaks %.2f, %.2f mm across the beam)\n",
+                    c.x(), c.y(), c.z(), ept.result().peak_u_mm, ept.result().peak_v_mm);
+      } else if (ept_phase == world::EptFollower::Phase::kGaveUp) {
+        std::printf("EPT: gave up after %zu abandoned scans\n", ept.scans_abandoned());
+      }
+      std::fflush(stdout);
     }
     const auto now = Clock::now();
     if (opt.duration_s > 0.0 && std::chrono::duration<double>(now - t0).count() >= opt.duration_s) {
@@ -350,6 +514,28 @@ int run_track_follow(const TrackFollowOptions& opt) {
       static_cast<unsigned long long>(c.disconnects));
   std::printf("latency tracker frame → GOAL sent: median %.1f ms, p95 %.1f ms\n",
               percentile(latency_ms, 50), percentile(latency_ms, 95));
+  if (opt.ept) {
+    const Eigen::Vector3d corr = ept.result().correction_mm;
+    std::printf(
+        "EPT: %s; %zu scan(s) started, %zu abandoned; %llu readings used, %llu dropped before "
+        "use",
+        phase_name(ept.phase()), ept.scans_started(), ept.scans_abandoned(),
+        static_cast<unsigned long long>(ept.readings()),
+        static_cast<unsigned long long>(energy.dropped()));
+    if (ept.phase() == world::EptFollower::Phase::kDone) {
+      std::printf("; correction (%.2f, %.2f, %.2f) mm", corr.x(), corr.y(), corr.z());
+    }
+    std::printf("\n");
+  }
+  if (opt.bmode) {
+    const Eigen::Vector3d& bc = aligner.correction();
+    std::printf(
+        "B-mode: %llu image pairs received, %zu used (%.1f dots matched per pair), %llu dropped "
+        "before use; correction (%.2f, %.2f, %.2f) mm in the goal frame\n",
+        static_cast<unsigned long long>(pairs_in), aligner.used(),
+        aligner.used() > 0 ? dots_used / static_cast<double>(aligner.used()) : 0.0,
+        static_cast<unsigned long long>(dot_pairs.dropped()), bc.x(), bc.y(), bc.z());
+  }
   return g_stop.load() ? 1 : (goals > 0 ? 0 : 1);
 }
 

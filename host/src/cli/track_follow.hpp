@@ -12,6 +12,8 @@
 // Two threads joined by a latest-value slot that counts what it drops: acquisition
 // (OpenIGTLink in, the goal sent back as TRANSFORM "GoalToRobotBase" for 3D Slicer)
 // and control (the session). Latency is measured from each tracker frame's stamp to its GOAL.
+// With --ept, energy readings (SENSOR), and with --bmode, image pairs' dots (POINT), pass from
+// acquisition to control through bounded queues that drop the oldest and count them.
 #pragma once
 
 #include <string>
@@ -40,6 +42,18 @@ struct TrackFollowOptions {
   bool no_start = false;      ///< skip startup, home and workspace view
   bool keep_enabled = false;  ///< at the end: stop and hold instead of shutting down
   bool quiet = false;
+  /// EPT refinement (world/ept_follow.hpp): when the freehand probe is still for a second,
+  /// scan across its beam on the SENSOR `ept_device` readings and correct later goals.
+  bool ept = false;
+  std::string ept_device = "EptEnergy";
+  double ept_range_mm = 4.0;
+  double ept_step_mm = 1.0;
+  double ept_dwell_s = 0.3;
+  /// B-mode alignment (world/bmode_align.hpp): the two probes' image dots as POINT messages
+  /// (lateral x, axial z in each image; the same timestamp for one image pair).
+  bool bmode = false;
+  std::string bmode_robot_device = "RobotBmode";
+  std::string bmode_freehand_device = "FreehandBmode";
 };
 
 CLI::App* add_track_follow_command(CLI::App& track, TrackFollowOptions& opt);

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <vector>
 
 #include "bus/sim_bus.hpp"
 #include "control/joint_controller.hpp"
@@ -115,6 +116,30 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
   Eigen::Vector3d ept_c_goal = Eigen::Vector3d::Zero();  // the correction in the goal frame
   Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
 
+  // B-mode alignment: the phantom's wires, laid out around the freehand probe's start pose; both
+  // probes image them at the image rate (taken together, with the encoders).
+  const bool bmode_on = opt.bmode && opt.bmode_align.image_rate_hz > 0.0;
+  const std::vector<BmodeWire> wires =
+      bmode_on ? bmode_phantom_wires(scene.desired(0.0) * scene.T_F_R.inverse(), opt.bmode_align)
+               : std::vector<BmodeWire>{};
+  BmodeAligner aligner(opt.bmode_align);
+  std::mt19937_64 image_rng(opt.seed ^ 0xB30DEULL);
+  const double image_dt_s = bmode_on ? 1.0 / opt.bmode_align.image_rate_hz : 1.0;
+  const auto image_ns = static_cast<std::int64_t>(std::llround(1e9 * image_dt_s));
+  std::int64_t next_image = now;
+  double dots_sum = 0.0;
+  // The reference for the servo error: where the follower's last valid frame puts the robot
+  // probe, corrections included but without the goal's lead (the lead makes up the path's lag on
+  // purpose: it is not a bias), brought forward to the image's time by the filtered velocity.
+  // And that frame's goal orientation (the goal frame).
+  const double lead_total_s = opt.predict ? opt.latency_s + opt.lead_s : 0.0;
+  Eigen::Vector3d ref_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ref_v = Eigen::Vector3d::Zero();
+  double ref_t = 0.0;
+  bool have_ref = false;
+  Eigen::Matrix3d R_goal_now = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d bias_sum = Eigen::Vector3d::Zero();
+
   // Robot history for T_BE at the frame's time, and the probe-velocity estimate.
   const auto frame_ns = static_cast<std::int64_t>(std::llround(1e9 / opt.tracker_rate_hz));
   const auto latency_ns = static_cast<std::int64_t>(std::llround(opt.latency_s * 1e9));
@@ -162,6 +187,25 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
       res.ept_correction_mm = r.correction_mm;
       if (r.ok) ept_c_goal = R_goal.transpose() * r.correction_mm;
     }
+    if (bmode_on && now >= next_image) {
+      next_image += image_ns;
+      // While following a seen marker, and not during the EPT hold (the robot scans on purpose).
+      if (t >= opt.bmode_align.start_s && have_ref && !in_ept(t)) {
+        ++res.bmode_images;
+        const std::vector<BmodeDot> robot_dots =
+            simulate_bmode_dots(wires, pose(kin->forward(true_q())), opt.bmode_align, image_rng);
+        const std::vector<BmodeDot> freehand_dots =
+            simulate_bmode_dots(wires, R_des * scene.T_F_R.inverse(), opt.bmode_align, image_rng);
+        // The servo error from the encoders, in the robot probe's frame.
+        const fw::ToolPose meas = kin->forward(ctl.q_measured());
+        const Eigen::Matrix3d R_B_P = meas.orientation.toRotationMatrix();
+        const BmodeAligner::Update u =
+            aligner.update(robot_dots, predict_robot_dots(freehand_dots, cal.T_F_R),
+                           R_B_P.transpose() * (meas.position_mm - ref_mm - ref_v * (t - ref_t)),
+                           image_dt_s, R_goal_now.transpose() * R_B_P);
+        if (u.used) dots_sum += static_cast<double>(u.pairs);
+      }
+    }
     if (now >= next_frame) {
       next_frame += frame_ns;
       ++res.frames;
@@ -179,6 +223,9 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         // T_BE from the controller's measured joints (what the encoders say).
         const Iso T_GOAL = goal_pose(pose(kin->forward(ctl.q_measured())), chain, measured);
         goal = filter.update(T_GOAL.translation(), 1.0 / opt.tracker_rate_hz);
+        R_goal_now = T_GOAL.linear();
+        // Before the EPT scan's offsets: EPT then measures what B-mode left.
+        if (opt.bmode) goal += T_GOAL.linear() * aligner.correction();
         if (scanning(t)) {
           // Across the beam: the goal frame's x and y (the robot probe's lateral axes).
           if (!ept) {
@@ -190,6 +237,10 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         } else if (ept_finished) {
           goal += T_GOAL.linear() * ept_c_goal;
         }
+        ref_v = filter.velocity();
+        ref_mm = goal - ref_v * lead_total_s;
+        ref_t = t;
+        have_ref = !in_ept(t);  // not with the scan's offsets
         // Within the controller's goal-step limit of the last goal it accepted.
         if (have_sent) goal = limit_step(last_sent, goal, 0.8 * board.safety.goal_step_max_mm);
         last_sent = goal;
@@ -197,6 +248,7 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
       } else {
         g.target_valid = false;
         filter.reset();
+        have_ref = false;
       }
       for (int i = 0; i < 3; ++i)
         g.position_mm[static_cast<std::size_t>(i)] = static_cast<float>(goal[i]);
@@ -221,6 +273,7 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     if (counted) {
       sq += e * e;
       sum += e;
+      bias_sum += R_des.linear().transpose() * (actual - R_des.translation());
       ++n_err;
       res.max_mm = std::max(res.max_mm, e);
     }
@@ -230,7 +283,11 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
   if (n_err > 0) {
     res.rms_mm = std::sqrt(sq / static_cast<double>(n_err));
     res.mean_mm = sum / static_cast<double>(n_err);
+    res.bias_mm = bias_sum / static_cast<double>(n_err);
   }
+  res.bmode_used = aligner.used();
+  res.bmode_correction_mm = aligner.correction();
+  if (res.bmode_used > 0) res.bmode_dots_per_pair = dots_sum / static_cast<double>(res.bmode_used);
   return res;
 }
 

@@ -13,6 +13,9 @@
 // the probe's roll about its axis is not controlled (said in the output). A marker outside the
 // field of measurement, or occluded, gives GOALs with target invalid: the robot holds.
 //
+// With FollowingOptions::bmode both probes image the phantom's wires (world/bmode_align.hpp) at
+// the image rate, and the aligner's correction is added to every goal, in the goal frame.
+//
 // Pure logic, deterministic for a seed.
 #pragma once
 
@@ -46,7 +49,16 @@ struct FollowingResult {
   bool ept_ok = false;
   std::string ept_error;                                        ///< why the scan failed
   Eigen::Vector3d ept_correction_mm = Eigen::Vector3d::Zero();  ///< robot base frame
-  double ept_duration_s = 0.0;       ///< the technician held the probe still this long
+  double ept_duration_s = 0.0;  ///< the technician held the probe still this long
+  // B-mode alignment (FollowingOptions::bmode).
+  std::size_t bmode_images = 0;      ///< image pairs taken while the aligner could run
+  std::size_t bmode_used = 0;        ///< of them, those that updated the correction
+  double bmode_dots_per_pair = 0.0;  ///< matched dots, mean over the pairs used
+  /// The final correction, in the goal frame (≈ the robot probe's: x lateral, z along the beam).
+  Eigen::Vector3d bmode_correction_mm = Eigen::Vector3d::Zero();
+  /// Mean of actual − desired over the counted samples, in the robot probe's desired frame
+  /// (x lateral, y elevation, z along the beam) [mm]: the bias the calibration errors leave.
+  Eigen::Vector3d bias_mm = Eigen::Vector3d::Zero();
   std::vector<FollowingSample> log;  ///< every 10 ms
 };
 

@@ -31,6 +31,7 @@ FollowChain follow_chain(const Iso& T_E_T, const Iso& T_M_F, const Iso& T_F_R, c
   c.T_E_T = T_E_T;
   const Iso T_E_G = T_E_T * T_T_R;  // T_EG: the end effector relative to the probe it holds
   c.T_M_G = T_M_F * T_F_R * T_E_G.inverse();
+  c.T_F_R = T_F_R;
   return c;
 }
 

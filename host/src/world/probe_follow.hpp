@@ -18,6 +18,7 @@
 #include <random>
 #include <string>
 
+#include "world/bmode_align.hpp"
 #include "world/ept_scan.hpp"
 
 namespace sonoservo::host::calib {
@@ -55,6 +56,10 @@ struct FollowingOptions {
   double ept_at_s = 5.0;  ///< the scan starts here [s] (after the follower settled)
   EptOptions ept_scan;
   BeamOptions beam;
+  /// B-mode image alignment (world/bmode_align.hpp): both probes image the phantom's wires; the
+  /// images' disagreement, less the servo lag, corrects every later goal while scanning.
+  bool bmode = false;
+  BmodeOptions bmode_align;
   std::uint64_t seed = 1;
 };
 
@@ -70,6 +75,7 @@ inline Iso iso_of(const Eigen::Vector3d& position_mm, const Eigen::Quaterniond& 
 struct FollowChain {
   Iso T_E_T = Iso::Identity();  ///< EndEffector ← Tracker
   Iso T_M_G = Iso::Identity();  ///< FreehandMarker ← EndEffectorGoal
+  Iso T_F_R = Iso::Identity();  ///< FreehandProbe ← RobotProbeGoal (B-mode alignment's T_FR)
 };
 
 /// From the calibrations: T_ET (hand-eye), T_MF (freehand probe's ultrasound calibration),
