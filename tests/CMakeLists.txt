@@ -127,9 +127,13 @@ set_tests_properties(integration.console PROPERTIES TIMEOUT 90)
 # `sonoservo sim world` + `sonoservo track live`: three processes (controller, simulated scanner
 # over OpenIGTLink, tracker) servo to image targets; the tracker killed mid-motion leaves the
 # controller's watchdogs to hold, then stop.
+# A 3D Slicer stand-in made only of the OpenIGTLink library's classes: sends a POINT target to
+# `track live --igtl-listen` and counts the instrument TRANSFORMs that come back.
+add_executable(igtl_slicer_peer integration/igtl_slicer_peer.cpp)
+target_link_libraries(igtl_slicer_peer PRIVATE sonoservo::OpenIGTLink sonoservo_test_flags)
 add_test(NAME integration.track_live
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/track_live_test.sh
-          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl>)
+          $<TARGET_FILE:sonoservo> $<TARGET_FILE:sonoservo-ctl> $<TARGET_FILE:igtl_slicer_peer>)
 set_tests_properties(integration.track_live PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
 # `sonoservo experiment table1 --real-time --quick`: the experiment across the real processes in
 # wall-clock time (two locations, short windows), statistics from the truth log.

@@ -2,11 +2,14 @@
 # `sonoservo sim world` + `sonoservo track live` across processes: the real controller on the
 # simulated robot, simulated 3D ultrasound over OpenIGTLink on loopback, the tracker servoing to
 # image targets; then the tracker is killed mid-motion and the controller's own watchdogs must
-# hold the robot, then stop and disable it. Bad options and files are refused with exit 2 / 1.
-# Usage: track_live_test.sh SONOSERVO SONOSERVO_CTL
+# hold the robot, then stop and disable it. Then a 3D Slicer stand-in built only from the
+# OpenIGTLink library's classes sends a POINT target to track live's own server while track live
+# takes its volumes from sim world as a client. Bad options and files are refused with exit 2 / 1.
+# Usage: track_live_test.sh SONOSERVO SONOSERVO_CTL [IGTL_SLICER_PEER]
 set -uo pipefail
 host=$1
 ctl=$2
+peer=${3:-}
 here=$(cd "$(dirname "$0")" && pwd)
 # shellcheck source=test_lib.sh
 source "$here/test_lib.sh"
@@ -72,9 +75,38 @@ if start_world; then
   stop_world
 fi
 
-# 3. Refusals.
+# 3. A target from "3D Slicer": track live is a client of sim world (volumes) and a server
+#    (--igtl-listen); the library-only peer sends POINT Target (45, 80, 40), which replaces the
+#    command line's target, and counts the InstrumentToImage TRANSFORMs sent back.
+if [ -n "$peer" ] && start_world; then
+  rm -f "$dir/live.port"
+  live --target 60,95,48 --dwell 12 --igtl-listen 0 --igtl-port-file "$dir/live.port" --quiet \
+    >"$dir/slicer.out" 2>&1 &
+  live_pid=$!
+  for _ in $(seq 200); do [ -s "$dir/live.port" ] && break; sleep 0.1; done
+  if [ -s "$dir/live.port" ]; then
+    peer_out=$(timeout 30 "$peer" 127.0.0.1 "$(cat "$dir/live.port")" 45 80 40 10 2>&1)
+  else peer_out="no port file"; fi
+  for _ in $(seq 300); do kill -0 "$live_pid" 2>/dev/null || break; sleep 0.1; done
+  kill "$live_pid" 2>/dev/null
+  wait "$live_pid" 2>/dev/null
+  out=$(cat "$dir/slicer.out")
+  err=$(grep -o 'target 1 (45.0, 80.0, 40.0): error [0-9.]* mm' <<<"$out" | awk '{print $7}')
+  if grep -q 'target from OpenIGTLink POINT Target: (45.0, 80.0, 40.0)' <<<"$out" &&
+    [ -n "$err" ] && awk -v e="$err" 'BEGIN {exit !(e < 1.0)}'; then
+    ok "the POINT target from the library peer was reached (error $err mm)"
+  else bad "POINT target: $out; peer: $peer_out"; fi
+  n=$(grep -o 'peer: [0-9]* InstrumentToImage' <<<"$peer_out" | awk '{print $2}')
+  if [ "${n:-0}" -gt 10 ]; then ok "the peer received $n InstrumentToImage transforms"
+  else bad "peer: $peer_out"; fi
+  stop_world
+fi
+
+# 4. Refusals.
 expect_exit_with "no target" 2 "no target" "$host" track live --key "$dir/k.key" \
   --calibration "$dir/cal.yaml"
+expect_exit_with "port file without a server" 2 "igtl-listen" "$host" track live --key "$dir/k.key" \
+  --calibration "$dir/cal.yaml" --target 1,2,3 --igtl-port-file "$dir/p"
 expect_exit_with "bad --controller" 2 "HOST:PORT" "$host" track live --key "$dir/k.key" \
   --calibration "$dir/cal.yaml" --target 1,2,3 --controller nowhere
 printf 'frames: [Image\n' >"$dir/bad.yaml"

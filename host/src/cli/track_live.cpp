@@ -123,9 +123,14 @@ struct PoseOut {
 CLI::App* add_track_live_command(CLI::App& track, TrackLiveOptions& opt) {
   auto* c = track.add_subcommand(
       "live", "servo the instrument to image targets: OpenIGTLink volumes in, GOALs out");
-  c->add_option("--igtl", opt.igtl, "OpenIGTLink server to connect to (HOST:PORT)");
-  c->add_option("--igtl-listen", opt.igtl_listen, "be the OpenIGTLink server on this port")
+  c->add_option("--igtl", opt.igtl,
+                "OpenIGTLink server to connect to, HOST:PORT (default 127.0.0.1:18944 unless "
+                "--igtl-listen alone)");
+  c->add_option("--igtl-listen", opt.igtl_listen,
+                "also be an OpenIGTLink server on this port (3D Slicer: POINT/TRANSFORM targets "
+                "in, the instrument out; 0: any free port)")
       ->check(CLI::Range(0, 65535));
+  c->add_option("--igtl-port-file", opt.igtl_port_file, "write the server's port to this file");
   c->add_option("--controller", opt.controller, "the controller's UDP address HOST:PORT");
   c->add_option("--key", opt.key, "pre-shared key file")->required();
   c->add_option("--calibration", opt.calibration,
@@ -175,8 +180,14 @@ int run_track_live(const TrackLiveOptions& opt) {
   }
   std::string igtl_host;
   int igtl_port = 0;
-  if (opt.igtl_listen < 0 && !split_host_port(opt.igtl, igtl_host, igtl_port)) {
-    return fail("--igtl: expected HOST:PORT, got '" + opt.igtl + "'", 2);
+  // A client unless only --igtl-listen was given; both: volumes from PLUS, targets from Slicer.
+  const bool want_client = !opt.igtl.empty() || opt.igtl_listen < 0;
+  const std::string igtl_to = opt.igtl.empty() ? "127.0.0.1:18944" : opt.igtl;
+  if (want_client && !split_host_port(igtl_to, igtl_host, igtl_port)) {
+    return fail("--igtl: expected HOST:PORT, got '" + igtl_to + "'", 2);
+  }
+  if (!opt.igtl_port_file.empty() && opt.igtl_listen < 0) {
+    return fail("--igtl-port-file needs --igtl-listen", 2);
   }
   calib::FrameGraph graph;
   {
@@ -217,6 +228,7 @@ int run_track_live(const TrackLiveOptions& opt) {
   LatestSlot<PoseOut> poses;
   std::mutex targets_m;
   std::optional<Target> igtl_target;  // the newest target from POINT / TRANSFORM
+  std::string igtl_target_from;       // its type and device
   std::mutex send_m;
   std::optional<PoseOut> to_send;
   std::atomic<bool> running{true};
@@ -228,7 +240,13 @@ int run_track_live(const TrackLiveOptions& opt) {
   if (opt.igtl_listen >= 0) {
     server = std::make_unique<igtl::Server>();
     if (!server->open("0.0.0.0", opt.igtl_listen, error)) return fail(error);
-  } else {
+    if (!opt.igtl_port_file.empty()) {
+      std::ofstream f(opt.igtl_port_file);
+      f << server->port() << "\n";
+      if (!f) return fail("cannot write " + opt.igtl_port_file);
+    }
+  }
+  if (want_client) {
     client = std::make_unique<igtl::Client>();
     if (!client->connect(igtl_host, igtl_port, error) && !client->connected()) {
       if (!opt.quiet) std::printf("OpenIGTLink: %s; retrying\n", error.c_str());
@@ -240,11 +258,8 @@ int run_track_live(const TrackLiveOptions& opt) {
     VolumeIn v;
     while (running.load()) {
       inbox.clear();
-      if (server) {
-        server->poll(inbox, 10);
-      } else {
-        client->poll(inbox, 10);
-      }
+      if (server) server->poll(inbox, client ? 0 : 10);
+      if (client) client->poll(inbox, 10);
       for (igtl::Message& m : inbox) {
         if (auto* im = std::get_if<igtl::ImageMsg>(&m)) {
           // Image frame = the IMAGE's reference frame; axis-aligned images only.
@@ -266,11 +281,13 @@ int run_track_live(const TrackLiveOptions& opt) {
           if (!pm->points.empty()) {
             std::lock_guard<std::mutex> lock(targets_m);
             igtl_target = Target{pm->points.front().position_mm, opt.dwell_s};
+            igtl_target_from = "POINT " + pm->device;
           }
         } else if (auto* tm = std::get_if<igtl::TransformMsg>(&m)) {
           if (tm->device.rfind("Target", 0) == 0) {
             std::lock_guard<std::mutex> lock(targets_m);
             igtl_target = Target{tm->T.translation(), opt.dwell_s};
+            igtl_target_from = "TRANSFORM " + tm->device;
           }
         }
       }
@@ -280,15 +297,19 @@ int run_track_live(const TrackLiveOptions& opt) {
         std::swap(p, to_send);
       }
       if (p && p->valid) {
-        if (server) {
-          server->send_transform("InstrumentToImage", p->T_i_m, wall_clock_ns());
-        } else {
-          client->send_transform("InstrumentToImage", p->T_i_m, wall_clock_ns());
-        }
+        if (server) server->send_transform("InstrumentToImage", p->T_i_m, wall_clock_ns());
+        if (client) client->send_transform("InstrumentToImage", p->T_i_m, wall_clock_ns());
       }
-      const igtl::Counters& c = server ? server->counters() : client->counters();
+      igtl::Counters c{};
+      for (const igtl::Counters* e :
+           {server ? &server->counters() : nullptr, client ? &client->counters() : nullptr}) {
+        if (e == nullptr) continue;
+        c.unknown += e->unknown;
+        c.malformed += e->malformed + e->unsupported;
+        c.disconnects += e->disconnects;
+      }
       igtl_unknown.store(c.unknown);
-      igtl_malformed.store(c.malformed + c.unsupported);
+      igtl_malformed.store(c.malformed);
       igtl_disconnects.store(c.disconnects);
     }
   });
@@ -399,7 +420,12 @@ int run_track_live(const TrackLiveOptions& opt) {
     {
       std::lock_guard<std::mutex> lock(targets_m);
       if (igtl_target) {
+        // Replaces the current target; its dwell starts again.
         servo.set_target(igtl_target->image_mm);
+        std::printf("target from OpenIGTLink %s: (%.1f, %.1f, %.1f)\n", igtl_target_from.c_str(),
+                    igtl_target->image_mm.x(), igtl_target->image_mm.y(),
+                    igtl_target->image_mm.z());
+        std::fflush(stdout);
         igtl_target.reset();
         target_t0 = Clock::now();
       }
@@ -463,9 +489,9 @@ int run_track_live(const TrackLiveOptions& opt) {
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - target_t0).count() >= targets[ti].dwell_s) {
       final_errors.push_back(last_error);
+      // The servo's target: the list's, or the one OpenIGTLink replaced it with.
       std::printf("target %zu (%.1f, %.1f, %.1f): error %.2f mm when the dwell ended\n", ti + 1,
-                  targets[ti].image_mm.x(), targets[ti].image_mm.y(), targets[ti].image_mm.z(),
-                  last_error);
+                  servo.target().x(), servo.target().y(), servo.target().z(), last_error);
       std::fflush(stdout);
       if (++ti >= targets.size()) {
         done = opt.duration_s <= 0.0;

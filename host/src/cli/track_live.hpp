@@ -23,8 +23,11 @@ class App;
 namespace sonoservo::host {
 
 struct TrackLiveOptions {
-  std::string igtl = "127.0.0.1:18944";  ///< OpenIGTLink server to connect to
-  int igtl_listen = -1;                  ///< ≥ 0: be the server on this port instead
+  /// OpenIGTLink server to connect to (PLUS: volumes). Empty: 127.0.0.1:18944, unless
+  /// igtl_listen is set, which then is the only endpoint.
+  std::string igtl;
+  int igtl_listen = -1;        ///< ≥ 0: also be a server on this port (3D Slicer: targets in)
+  std::string igtl_port_file;  ///< write the server's port here (igtl_listen 0: any free port)
   std::string controller = "127.0.0.1:47800";
   std::string key;
   std::string calibration;  ///< frame-graph YAML holding the registration
