@@ -5,8 +5,8 @@
 # GOALs through the report's T_GOAL chain. The marker is occluded for 3 s: the follower sends
 # target-invalid GOALs and the robot must hold. Then the technician holds the probe still for
 # 14 s: the follower sees it and runs an EPT scan on the SENSOR energy readings. B-mode alignment
-# runs throughout on the two probes' image dots (POINT). Bad options and calibrations are
-# refused.
+# runs throughout on the dots it extracts from the two probes' B-mode IMAGEs. Bad options and
+# calibrations are refused.
 # Usage: track_follow_test.sh SONOSERVO SONOSERVO_CTL
 set -uo pipefail
 host=$1
@@ -26,7 +26,7 @@ trap cleanup EXIT
 "$host" sim world --scene following --ctl "$ctl" --key "$dir/k.key" \
   --ctl-port-file "$dir/ctl.port" --igtl-port 0 --igtl-port-file "$dir/igtl.port" \
   --calibration-out "$dir/cal.yaml" --truth-log "$dir/truth.csv" --occlude 10,13 \
-  --hold 15,14 --bmode --duration 90 >"$dir/world.out" 2>&1 &
+  --hold 15,14 --bmode-images --duration 90 >"$dir/world.out" 2>&1 &
 world_pid=$!
 for _ in $(seq 100); do
   [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ] && break
@@ -56,8 +56,11 @@ if [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ]; then
   if [ -n "$corr" ] && awk -F, -v c="$corr" 'BEGIN {split(c, a, ","); exit !(sqrt(a[1]^2 + a[2]^2 + a[3]^2) < 1.5)}'; then
     ok "EPT scanned during the hold: correction ($corr) mm"
   else bad "EPT did not complete: $out"; fi
-  used=$(grep -o 'B-mode: [0-9]* image pairs received, [0-9]* used' <<<"$out" | awk '{print $6}')
-  if [ "${used:-0}" -gt 100 ]; then ok "B-mode alignment used $used image pairs"
+  used=$(grep -o 'B-mode: [0-9]* image pairs received ([0-9]* IMAGEs, dots extracted), [0-9]* used' \
+    <<<"$out" | grep -o '[0-9]* used' | awk '{print $1}')
+  images=$(grep -o '([0-9]* IMAGEs, dots extracted)' <<<"$out" | grep -o '[0-9]*')
+  if [ "${used:-0}" -gt 100 ] && [ "${images:-0}" -gt 200 ]; then
+    ok "B-mode alignment used $used image pairs, dots extracted from $images IMAGEs"
   else bad "B-mode alignment: $out"; fi
   if grep -q 'following error before the hold: RMS' "$dir/world.out"; then ok "error around the hold reported"
   else bad "no before/after-hold line: $(cat "$dir/world.out")"; fi

@@ -470,7 +470,7 @@ RealtimeFollowing realtime_following(const RealtimeOptions& opt,
     res.ept_duration_s = hold_for;
   }
   if (fo.bmode) {
-    // "B-mode: N image pairs received, M used (...); correction (x, y, z) mm in the goal frame".
+    // "B-mode: N image pairs received (I IMAGEs, ...), M used (...); correction (x, y, z) mm ...".
     const std::string tail = run.tracker_out();
     const std::size_t at = tail.find("B-mode: ");
     unsigned long long received = 0;
@@ -478,8 +478,9 @@ RealtimeFollowing realtime_following(const RealtimeOptions& opt,
     const std::size_t c0 = at == std::string::npos ? at : tail.find("correction (", at);
     Eigen::Vector3d corr = Eigen::Vector3d::Zero();
     if (c0 != std::string::npos &&
-        std::sscanf(tail.c_str() + at, "B-mode: %llu image pairs received, %zu used", &received,
-                    &used) == 2 &&
+        std::sscanf(tail.c_str() + at,
+                    "B-mode: %llu image pairs received (%*u IMAGEs, dots extracted), %zu used",
+                    &received, &used) == 2 &&
         std::sscanf(tail.c_str() + c0, "correction (%lf, %lf, %lf)", &corr.x(), &corr.y(),
                     &corr.z()) == 3) {
       res.bmode_images = static_cast<std::size_t>(received);

@@ -105,6 +105,9 @@ CLI::App* add_sim_world_command(CLI::App& sim, SimWorldOptions& opt) {
   c->add_flag("--bmode", opt.bmode,
               "following: publish the dots of the phantom's wires in both probes' B-mode images "
               "(POINT RobotBmode, FreehandBmode; 25 Hz)");
+  c->add_flag("--bmode-images", opt.bmode_images,
+              "following: publish both probes' B-mode images instead (2-D IMAGE RobotBmode, "
+              "FreehandBmode, 0.2 mm pixels; the follower extracts the dots)");
   c->add_option("--us-cal-error", opt.us_cal_error_mm,
                 "following: error of the freehand probe's ultrasound calibration [mm]")
       ->check(CLI::Range(0.0, 10.0));

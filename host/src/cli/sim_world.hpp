@@ -47,6 +47,7 @@ struct SimWorldOptions {
   std::vector<double> hold_s{};     ///< at,for [s]: the technician holds the probe still
   double us_cal_error_mm = 0.36;    ///< size of the freehand ultrasound calibration's error
   bool bmode = false;               ///< publish both probes' B-mode image dots (POINT)
+  bool bmode_images = false;        ///< publish both probes' B-mode images instead (IMAGE)
 };
 
 CLI::App* add_sim_world_command(CLI::App& sim, SimWorldOptions& opt);

@@ -11,7 +11,9 @@
 // pauses). With `--bmode` it publishes, at 25 Hz, where the phantom's wires cross each probe's
 // image plane (world/bmode_align.hpp's simulated phantom and noise) as POINT "RobotBmode" and
 // "FreehandBmode" (x lateral, z axial in each image, y 0; both with the images' common stamp):
-// the dots an image-processing front end would extract; the images themselves are not sent.
+// the dots an image-processing front end would extract; with `--bmode-images` it sends the
+// images themselves instead (2-D IMAGE, world/bmode_image.hpp: speckle and the wires'
+// point-spread), from which the follower extracts the dots.
 // The scene is world/probe_follow.hpp's, the same one the lock-step experiment uses.
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -33,6 +35,7 @@
 #include "igtl/server.hpp"
 #include "kinematics/factory.hpp"
 #include "world/bmode_align.hpp"
+#include "world/bmode_image.hpp"
 #include "world/probe_follow.hpp"
 
 #ifndef SONOSERVO_ARM_BOARD
@@ -183,9 +186,10 @@ int run_sim_world_following(const SimWorldOptions& opt) {
   igtl::SensorMsg energy_msg{"EptEnergy", 0, igtl::unit_millivolt(), 0, {0.0}};
   std::uint64_t energies = 0;
   const world::BmodeOptions bmode_opt;
+  const bool bmode = opt.bmode || opt.bmode_images;
   const std::vector<world::BmodeWire> wires =
-      opt.bmode ? world::bmode_phantom_wires(scene.desired(0.0) * scene.T_F_R.inverse(), bmode_opt)
-                : std::vector<world::BmodeWire>{};
+      bmode ? world::bmode_phantom_wires(scene.desired(0.0) * scene.T_F_R.inverse(), bmode_opt)
+            : std::vector<world::BmodeWire>{};
   std::mt19937_64 image_rng(opt.seed ^ 0xB30DEULL);
   const auto image_period = std::chrono::milliseconds(40);
   auto next_image = t_start;
@@ -242,17 +246,27 @@ int run_sim_world_following(const SimWorldOptions& opt) {
         const Iso R_des = scene.desired(tau);
         const Eigen::Vector3d desired = R_des.translation();
         const double e = (actual - desired).norm();
-        if (opt.bmode && now >= next_image && server.clients() > 0) {
+        if (bmode && now >= next_image && server.clients() > 0) {
           next_image += image_period;
           if (next_image < now) next_image = now + image_period;
           // Both images at this instant, from the true poses.
           const std::int64_t stamp = wall_clock_ns();
-          server.send(dots_msg(
-              "RobotBmode", world::simulate_bmode_dots(wires, T_B_E, bmode_opt, image_rng), stamp));
-          server.send(dots_msg("FreehandBmode",
-                               world::simulate_bmode_dots(wires, R_des * scene.T_F_R.inverse(),
-                                                          bmode_opt, image_rng),
-                               stamp));
+          const std::vector<world::BmodeDot> robot_dots =
+              world::simulate_bmode_dots(wires, T_B_E, bmode_opt, image_rng);
+          const std::vector<world::BmodeDot> freehand_dots = world::simulate_bmode_dots(
+              wires, R_des * scene.T_F_R.inverse(), bmode_opt, image_rng);
+          if (opt.bmode_images) {
+            // Each image in its probe's frame (the image's geometry places it there).
+            server.send_image("RobotBmode",
+                              world::render_bmode_image(robot_dots, bmode_opt, {}, image_rng),
+                              Iso::Identity(), stamp);
+            server.send_image("FreehandBmode",
+                              world::render_bmode_image(freehand_dots, bmode_opt, {}, image_rng),
+                              Iso::Identity(), stamp);
+          } else {
+            server.send(dots_msg("RobotBmode", robot_dots, stamp));
+            server.send(dots_msg("FreehandBmode", freehand_dots, stamp));
+          }
           ++image_pairs;
         }
         if (server.clients() > 0) {

@@ -32,6 +32,7 @@
 #include "sonoservo/protocol/mac.hpp"
 #include "sonoservo/protocol_io/keyfile.hpp"
 #include "world/bmode_align.hpp"
+#include "world/bmode_image.hpp"
 #include "world/ept_follow.hpp"
 #include "world/probe_follow.hpp"
 
@@ -216,6 +217,7 @@ int run_track_follow(const TrackFollowOptions& opt) {
   std::optional<Iso> goal_to_send;
   std::atomic<bool> running{true};
   std::atomic<std::uint64_t> other_devices{0};
+  std::atomic<std::uint64_t> images_in{0};  // B-mode IMAGEs whose dots were extracted
   std::unique_ptr<igtl::Client> client;
   std::unique_ptr<igtl::Server> server;
   if (opt.igtl_listen >= 0) {
@@ -246,13 +248,25 @@ int run_track_follow(const TrackFollowOptions& opt) {
       }
       for (igtl::Message& m : inbox) {
         MarkerFrame f;
-        if (auto* pm = std::get_if<igtl::PointMsg>(&m);
-            pm != nullptr && opt.bmode &&
-            (pm->device == opt.bmode_robot_device || pm->device == opt.bmode_freehand_device)) {
-          // The two images' dots, paired by their common timestamp.
-          const bool robot = pm->device == opt.bmode_robot_device;
-          (robot ? pending.robot : pending.freehand) = dots_of(*pm);
-          (robot ? robot_stamp : freehand_stamp) = pm->timestamp_ns;
+        const std::string* dev = std::visit([](const auto& x) { return &x.device; }, m);
+        if (opt.bmode && (*dev == opt.bmode_robot_device || *dev == opt.bmode_freehand_device)) {
+          // The two images' dots (POINT, or extracted from IMAGE), paired by their common
+          // timestamp.
+          const bool robot = *dev == opt.bmode_robot_device;
+          std::int64_t stamp = 0;
+          if (auto* pm = std::get_if<igtl::PointMsg>(&m)) {
+            (robot ? pending.robot : pending.freehand) = dots_of(*pm);
+            stamp = pm->timestamp_ns;
+          } else if (auto* im = std::get_if<igtl::ImageMsg>(&m)) {
+            (robot ? pending.robot : pending.freehand) = world::extract_bmode_dots(
+                im->volume, im->T_ref_image.matrix() * im->volume.geometry.T_space_index());
+            stamp = im->timestamp_ns;
+            images_in.fetch_add(1);
+          } else {
+            other_devices.fetch_add(1);
+            continue;
+          }
+          (robot ? robot_stamp : freehand_stamp) = stamp;
           if (robot_stamp == freehand_stamp && robot_stamp != 0) {
             pending.taken_mono_ns = taken(robot_stamp);
             dot_pairs.push(std::move(pending));
@@ -530,9 +544,11 @@ int run_track_follow(const TrackFollowOptions& opt) {
   if (opt.bmode) {
     const Eigen::Vector3d& bc = aligner.correction();
     std::printf(
-        "B-mode: %llu image pairs received, %zu used (%.1f dots matched per pair), %llu dropped "
-        "before use; correction (%.2f, %.2f, %.2f) mm in the goal frame\n",
-        static_cast<unsigned long long>(pairs_in), aligner.used(),
+        "B-mode: %llu image pairs received (%llu IMAGEs, dots extracted), %zu used (%.1f dots "
+        "matched per pair), %llu dropped before use; correction (%.2f, %.2f, %.2f) mm in the goal "
+        "frame\n",
+        static_cast<unsigned long long>(pairs_in),
+        static_cast<unsigned long long>(images_in.load()), aligner.used(),
         aligner.used() > 0 ? dots_used / static_cast<double>(aligner.used()) : 0.0,
         static_cast<unsigned long long>(dot_pairs.dropped()), bc.x(), bc.y(), bc.z());
   }
