@@ -53,7 +53,7 @@ if start_world; then
   errs=$(grep -o 'error [0-9.]* mm when the dwell ended' <<<"$out" | awk '{print $2}')
   n_ok=$(awk '$1 < 1.0 {n++} END {print n+0}' <<<"$errs")
   if [ "$rc" = 0 ] && [ "$n_ok" = 2 ]; then ok "track live reaches both targets ($(echo "$errs" | tr "\n" " "))"
-  else bad "track live (exit $rc, errors: $errs): $out"; fi
+  else bad "track live (exit $rc, errors: $errs): $out; controller: $(grep -E 'fault=|overrun' "$dir/ctl.log" | tail -5)"; fi
   if grep -q 'latency volume → GOAL sent: median' <<<"$out"; then ok "latency reported"
   else bad "no latency line: $out"; fi
 
