@@ -1,9 +1,10 @@
 // A stand-in for 3D Slicer's OpenIGTLink connector, built only from the OpenIGTLink library's
 // own classes (no sonoservo code): it connects to a server, sends one POINT target (device
 // "Target", as Slicer sends a markup), then receives for a while and counts the TRANSFORMs of
-// one device that come back (the tracked instrument Slicer would show).
+// one device that come back (the tracked instrument Slicer would show). Given a second target,
+// it sends that one halfway through as TRANSFORM "TargetToImage" (a transform node as target).
 //
-// Usage: igtl_slicer_peer HOST PORT X Y Z SECONDS [DEVICE]
+// Usage: igtl_slicer_peer HOST PORT X Y Z SECONDS [DEVICE [X2 Y2 Z2]]
 // Prints "peer: N DEVICE transforms, last translation (x, y, z)"; exit 0 when N > 0, 1 when
 // none came, 2 on bad arguments or no connection.
 #include <igtlClientSocket.h>
@@ -45,7 +46,7 @@ int read_fully(igtl::ClientSocket& s, void* buf, int n, Clock::time_point deadli
 
 int main(int argc, char** argv) {
   if (argc < 7) {
-    std::fprintf(stderr, "usage: igtl_slicer_peer HOST PORT X Y Z SECONDS [DEVICE]\n");
+    std::fprintf(stderr, "usage: igtl_slicer_peer HOST PORT X Y Z SECONDS [DEVICE [X2 Y2 Z2]]\n");
     return 2;
   }
   const std::string device = argc > 7 ? argv[7] : "InstrumentToImage";
@@ -84,7 +85,26 @@ int main(int argc, char** argv) {
   float last[3] = {0, 0, 0};
   igtl::MessageHeader::Pointer h = igtl::MessageHeader::New();
   std::vector<char> skip;
+  const bool second = argc > 10;
+  const Clock::time_point halfway = Clock::now() + (end - Clock::now()) / 2;
+  bool second_sent = false;
   while (Clock::now() < end) {
+    if (second && !second_sent && Clock::now() >= halfway) {
+      igtl::TransformMessage::Pointer target = igtl::TransformMessage::New();
+      target->SetDeviceName("TargetToImage");
+      igtl::Matrix4x4 m;
+      igtl::IdentityMatrix(m);
+      m[0][3] = std::strtof(argv[8], nullptr);
+      m[1][3] = std::strtof(argv[9], nullptr);
+      m[2][3] = std::strtof(argv[10], nullptr);
+      target->SetMatrix(m);
+      target->Pack();
+      if (socket->Send(target->GetPackPointer(), target->GetPackSize()) != 1) {
+        std::fprintf(stderr, "igtl_slicer_peer: sending the TRANSFORM failed\n");
+        return 2;
+      }
+      second_sent = true;
+    }
     h->InitPack();
     const int r = read_fully(*socket, h->GetPackPointer(), h->GetPackSize(), end);
     if (r < 0) continue;  // nothing yet

@@ -75,9 +75,10 @@ if start_world; then
   stop_world
 fi
 
-# 3. A target from "3D Slicer": track live is a client of sim world (volumes) and a server
+# 3. Targets from "3D Slicer": track live is a client of sim world (volumes) and a server
 #    (--igtl-listen); the library-only peer sends POINT Target (45, 80, 40), which replaces the
-#    command line's target, and counts the InstrumentToImage TRANSFORMs sent back.
+#    command line's target, 5 s later TRANSFORM TargetToImage (50, 90, 45), which replaces that,
+#    and counts the InstrumentToImage TRANSFORMs sent back.
 if [ -n "$peer" ] && start_world; then
   rm -f "$dir/live.port"
   live --target 60,95,48 --dwell 12 --igtl-listen 0 --igtl-port-file "$dir/live.port" --quiet \
@@ -85,17 +86,19 @@ if [ -n "$peer" ] && start_world; then
   live_pid=$!
   for _ in $(seq 200); do [ -s "$dir/live.port" ] && break; sleep 0.1; done
   if [ -s "$dir/live.port" ]; then
-    peer_out=$(timeout 30 "$peer" 127.0.0.1 "$(cat "$dir/live.port")" 45 80 40 10 2>&1)
+    peer_out=$(timeout 30 "$peer" 127.0.0.1 "$(cat "$dir/live.port")" 45 80 40 10 \
+      InstrumentToImage 50 90 45 2>&1)
   else peer_out="no port file"; fi
   for _ in $(seq 300); do kill -0 "$live_pid" 2>/dev/null || break; sleep 0.1; done
   kill "$live_pid" 2>/dev/null
   wait "$live_pid" 2>/dev/null
   out=$(cat "$dir/slicer.out")
-  err=$(grep -o 'target 1 (45.0, 80.0, 40.0): error [0-9.]* mm' <<<"$out" | awk '{print $7}')
+  err=$(grep -o 'target 1 (50.0, 90.0, 45.0): error [0-9.]* mm' <<<"$out" | awk '{print $7}')
   if grep -q 'target from OpenIGTLink POINT Target: (45.0, 80.0, 40.0)' <<<"$out" &&
+    grep -q 'target from OpenIGTLink TRANSFORM TargetToImage: (50.0, 90.0, 45.0)' <<<"$out" &&
     [ -n "$err" ] && awk -v e="$err" 'BEGIN {exit !(e < 1.0)}'; then
-    ok "the POINT target from the library peer was reached (error $err mm)"
-  else bad "POINT target: $out; peer: $peer_out"; fi
+    ok "the POINT, then the TRANSFORM target from the library peer taken; the last reached (error $err mm)"
+  else bad "OpenIGTLink targets: $out; peer: $peer_out"; fi
   n=$(grep -o 'peer: [0-9]* InstrumentToImage' <<<"$peer_out" | awk '{print $2}')
   if [ "${n:-0}" -gt 10 ]; then ok "the peer received $n InstrumentToImage transforms"
   else bad "peer: $peer_out"; fi
