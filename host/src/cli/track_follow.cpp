@@ -366,11 +366,7 @@ int run_track_follow(const TrackFollowOptions& opt) {
   // makes up the path's lag on purpose), corrections included, brought to the image's time.
   world::BmodeAligner aligner(world::BmodeOptions{});
   std::vector<DotPair> pairs;
-  Eigen::Vector3d ref_mm = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ref_v = Eigen::Vector3d::Zero();
-  std::int64_t ref_ns = 0;
-  bool have_ref = false;
-  Eigen::Matrix3d R_goal_now = Eigen::Matrix3d::Identity();
+  world::BmodeReference ref;  // times in seconds of the session clock
   std::int64_t last_pair_ns = 0;
   std::uint64_t pairs_in = 0;
   double dots_used = 0.0;
@@ -407,14 +403,13 @@ int run_track_follow(const TrackFollowOptions& opt) {
         last_pair_ns = dp.taken_mono_ns;
         ++pairs_in;
         // Not while the marker is lost, nor during an EPT scan (the robot scans on purpose).
-        if (!have_ref || !seen || ept.phase() == world::EptFollower::Phase::kScanning) continue;
+        if (!ref.valid || !seen || ept.phase() == world::EptFollower::Phase::kScanning) continue;
         const fw::ToolPose meas = kin->forward(q_at(dp.taken_mono_ns));
         const Eigen::Matrix3d R_B_P = meas.orientation.toRotationMatrix();
-        const Eigen::Vector3d ref =
-            ref_mm + ref_v * (static_cast<double>(dp.taken_mono_ns - ref_ns) * 1e-9);
         const world::BmodeAligner::Update u = aligner.update(
             dp.robot, world::predict_robot_dots(dp.freehand, chain.T_F_R),
-            R_B_P.transpose() * (meas.position_mm - ref), dt, R_goal_now.transpose() * R_B_P);
+            ref.servo_error(meas.position_mm, R_B_P, static_cast<double>(dp.taken_mono_ns) * 1e-9),
+            dt, ref.goal_probe(R_B_P));
         if (u.used) dots_used += static_cast<double>(u.pairs);
       }
     }
@@ -432,11 +427,9 @@ int run_track_follow(const TrackFollowOptions& opt) {
       // B-mode's correction first: an EPT scan then measures what B-mode left.
       if (opt.bmode) g += T_GOAL.linear() * aligner.correction();
       if (opt.ept) g = ept.on_goal(static_cast<double>(f.taken_mono_ns) * 1e-9, T_GOAL, g);
-      R_goal_now = T_GOAL.linear();
-      ref_v = filter.velocity();
-      ref_mm = g - ref_v * opt.lead_s;
-      ref_ns = f.taken_mono_ns;
-      have_ref = ept.phase() != world::EptFollower::Phase::kScanning;
+      ref.set(g, filter.velocity(), opt.lead_s, static_cast<double>(f.taken_mono_ns) * 1e-9,
+              T_GOAL.linear());
+      ref.valid = ept.phase() != world::EptFollower::Phase::kScanning;
       // The marker seen again far from where the robot held: approach in steps the
       // controller's goal-step limit accepts (it refuses larger jumps between goals).
       if (have_sent) g = world::limit_step(last_sent, g, 0.8 * board.safety.goal_step_max_mm);
@@ -470,7 +463,7 @@ int run_track_follow(const TrackFollowOptions& opt) {
       seen = false;
       filter.reset();
       if (opt.ept) ept.on_lost(static_cast<double>(now_ns) * 1e-9);
-      have_ref = false;
+      ref.valid = false;
       next_invalid = Clock::now() + std::chrono::milliseconds(50);
       s.goal({s.state.tip_position_mm[0], s.state.tip_position_mm[1], s.state.tip_position_mm[2]},
              false, 0.F, now_ns);

@@ -10,10 +10,6 @@ namespace sonoservo::world {
 
 namespace {
 
-bool finite(const BmodeDot& d) {
-  return std::isfinite(d.x()) && std::isfinite(d.y());
-}
-
 Eigen::Matrix2d rot2(double a) {
   Eigen::Matrix2d R;
   R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
@@ -84,7 +80,7 @@ BmodeAligner::Update BmodeAligner::update(const std::vector<BmodeDot>& robot,
     std::size_t best = set.size();
     d2 = std::numeric_limits<double>::infinity();
     for (std::size_t j = 0; j < set.size(); ++j) {
-      if (!finite(set[j])) continue;
+      if (!set[j].allFinite()) continue;
       const double e = (set[j] - p).squaredNorm();
       if (e < d2) {
         d2 = e;
@@ -96,13 +92,13 @@ BmodeAligner::Update BmodeAligner::update(const std::vector<BmodeDot>& robot,
   std::vector<BmodeDot> expected;
   expected.reserve(predicted.size());
   for (const BmodeDot& p : predicted) {
-    expected.push_back(finite(p) ? BmodeDot(p - lag) : p);
+    expected.push_back(p.allFinite() ? BmodeDot(p - lag) : p);
   }
   std::vector<BmodeDot> q;  // predicted (the desired robot frame)
   std::vector<BmodeDot> o;  // observed (the actual robot frame)
   const double gate2 = opt_.gate_mm * opt_.gate_mm;
   for (std::size_t i = 0; i < predicted.size(); ++i) {
-    if (!finite(predicted[i])) continue;
+    if (!predicted[i].allFinite()) continue;
     double d2 = 0.0;
     const std::size_t j = nearest(robot, expected[i], d2);
     if (j == robot.size() || d2 > gate2) continue;

@@ -94,6 +94,38 @@ std::vector<BmodeDot> simulate_bmode_dots(const std::vector<BmodeWire>& wires,
 std::vector<BmodeDot> predict_robot_dots(const std::vector<BmodeDot>& freehand,
                                          const Eigen::Isometry3d& T_F_R);
 
+/// The servo error's reference, shared by the lock-step and the real-time follower: the
+/// follower's last goal without its lead (corrections included), its filtered velocity, its time
+/// and the goal frame; `servo_error` brings it forward to an image's time.
+struct BmodeReference {
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mm_s = Eigen::Vector3d::Zero();
+  double t_s = 0.0;
+  Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();  ///< the goal frame in the base frame
+  bool valid = false;
+
+  /// From the goal sent at `t_s` [s], led by `velocity_mm_s` × `lead_s`; `R_goal`: T_GOAL's
+  /// rotation.
+  void set(const Eigen::Vector3d& goal_mm, const Eigen::Vector3d& velocity, double lead_s,
+           double time_s, const Eigen::Matrix3d& goal_frame) {
+    velocity_mm_s = velocity;
+    position_mm = goal_mm - velocity * lead_s;
+    t_s = time_s;
+    R_goal = goal_frame;
+    valid = true;
+  }
+  /// actual − reference at `time_s`, in the probe's frame (R_B_P: the probe's rotation in the
+  /// base frame): BmodeAligner::update's servo error.
+  [[nodiscard]] Eigen::Vector3d servo_error(const Eigen::Vector3d& actual_mm,
+                                            const Eigen::Matrix3d& R_B_P, double time_s) const {
+    return R_B_P.transpose() * (actual_mm - position_mm - velocity_mm_s * (time_s - t_s));
+  }
+  /// The probe's frame in the goal frame: BmodeAligner::update's R_goal_probe.
+  [[nodiscard]] Eigen::Matrix3d goal_probe(const Eigen::Matrix3d& R_B_P) const {
+    return R_goal.transpose() * R_B_P;
+  }
+};
+
 /// The estimator: matched image pairs in, the goal correction out. Usable by a real follower:
 /// it needs only the two images' dots, the servo error from the encoders and the time step.
 class BmodeAligner {

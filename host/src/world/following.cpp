@@ -133,11 +133,7 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
   // purpose: it is not a bias), brought forward to the image's time by the filtered velocity.
   // And that frame's goal orientation (the goal frame).
   const double lead_total_s = opt.predict ? opt.latency_s + opt.lead_s : 0.0;
-  Eigen::Vector3d ref_mm = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ref_v = Eigen::Vector3d::Zero();
-  double ref_t = 0.0;
-  bool have_ref = false;
-  Eigen::Matrix3d R_goal_now = Eigen::Matrix3d::Identity();
+  BmodeReference ref;
   Eigen::Vector3d bias_sum = Eigen::Vector3d::Zero();
 
   // Robot history for T_BE at the frame's time, and the probe-velocity estimate.
@@ -190,7 +186,7 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     if (bmode_on && now >= next_image) {
       next_image += image_ns;
       // While following a seen marker, and not during the EPT hold (the robot scans on purpose).
-      if (t >= opt.bmode_align.start_s && have_ref && !in_ept(t)) {
+      if (t >= opt.bmode_align.start_s && ref.valid && !in_ept(t)) {
         ++res.bmode_images;
         const std::vector<BmodeDot> robot_dots =
             simulate_bmode_dots(wires, pose(kin->forward(true_q())), opt.bmode_align, image_rng);
@@ -199,10 +195,9 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         // The servo error from the encoders, in the robot probe's frame.
         const fw::ToolPose meas = kin->forward(ctl.q_measured());
         const Eigen::Matrix3d R_B_P = meas.orientation.toRotationMatrix();
-        const BmodeAligner::Update u =
-            aligner.update(robot_dots, predict_robot_dots(freehand_dots, cal.T_F_R),
-                           R_B_P.transpose() * (meas.position_mm - ref_mm - ref_v * (t - ref_t)),
-                           image_dt_s, R_goal_now.transpose() * R_B_P);
+        const BmodeAligner::Update u = aligner.update(
+            robot_dots, predict_robot_dots(freehand_dots, cal.T_F_R),
+            ref.servo_error(meas.position_mm, R_B_P, t), image_dt_s, ref.goal_probe(R_B_P));
         if (u.used) dots_sum += static_cast<double>(u.pairs);
       }
     }
@@ -223,7 +218,6 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         // T_BE from the controller's measured joints (what the encoders say).
         const Iso T_GOAL = goal_pose(pose(kin->forward(ctl.q_measured())), chain, measured);
         goal = filter.update(T_GOAL.translation(), 1.0 / opt.tracker_rate_hz);
-        R_goal_now = T_GOAL.linear();
         // Before the EPT scan's offsets: EPT then measures what B-mode left.
         if (opt.bmode) goal += T_GOAL.linear() * aligner.correction();
         if (scanning(t)) {
@@ -237,10 +231,8 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         } else if (ept_finished) {
           goal += T_GOAL.linear() * ept_c_goal;
         }
-        ref_v = filter.velocity();
-        ref_mm = goal - ref_v * lead_total_s;
-        ref_t = t;
-        have_ref = !in_ept(t);  // not with the scan's offsets
+        ref.set(goal, filter.velocity(), lead_total_s, t, T_GOAL.linear());
+        ref.valid = !in_ept(t);  // not with the scan's offsets
         // Within the controller's goal-step limit of the last goal it accepted.
         if (have_sent) goal = limit_step(last_sent, goal, 0.8 * board.safety.goal_step_max_mm);
         last_sent = goal;
@@ -248,7 +240,7 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
       } else {
         g.target_valid = false;
         filter.reset();
-        have_ref = false;
+        ref.valid = false;
       }
       for (int i = 0; i < 3; ++i)
         g.position_mm[static_cast<std::size_t>(i)] = static_cast<float>(goal[i]);

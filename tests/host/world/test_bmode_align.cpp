@@ -259,3 +259,20 @@ TEST(BmodeAlign, FollowingCorrectsTheCalibrationBias) {
 
 }  // namespace
 }  // namespace sonoservo::world
+
+TEST(BmodeAlign, ReferenceDropsTheLeadAndMovesWithTheVelocity) {
+  sonoservo::world::BmodeReference ref;
+  EXPECT_FALSE(ref.valid);
+  const Eigen::Matrix3d R_goal =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  ref.set({10.0, 0.0, 5.0}, {2.0, 0.0, 0.0}, 0.5, 3.0, R_goal);
+  EXPECT_TRUE(ref.valid);
+  EXPECT_TRUE(ref.position_mm.isApprox(Eigen::Vector3d(9.0, 0.0, 5.0)));  // the lead removed
+  // One second later the reference is at x = 11; a probe at x = 12 is 1 mm ahead, seen in a
+  // probe frame turned 90° about z.
+  const Eigen::Matrix3d R_B_P =
+      Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d e = ref.servo_error({12.0, 0.0, 5.0}, R_B_P, 4.0);
+  EXPECT_TRUE(e.isApprox(Eigen::Vector3d(0.0, -1.0, 0.0), 1e-12)) << e.transpose();
+  EXPECT_TRUE(ref.goal_probe(R_B_P).isApprox(R_goal.transpose() * R_B_P));
+}
