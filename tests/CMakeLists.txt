@@ -70,7 +70,8 @@ target_link_libraries(test_safety PRIVATE sonoservo_safety)
 
 sonoservo_test(test_control firmware/test_joint_controller.cpp
   firmware/test_joint_controller_homing.cpp
-  firmware/test_joint_controller_path.cpp)
+  firmware/test_joint_controller_path.cpp
+  firmware/test_joint_controller_stall.cpp)
 target_link_libraries(test_control PRIVATE sonoservo_control sonoservo_board)
 target_compile_definitions(test_control PRIVATE SONOSERVO_BOARDS_DIR="${PROJECT_SOURCE_DIR}/boards")
 

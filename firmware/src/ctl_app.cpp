@@ -1,5 +1,6 @@
 #include "ctl_app.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -90,6 +91,8 @@ int run_controller(const CtlOptions& opt) {
   lcfg.bus.can_spec = opt.can_spec;
   lcfg.bus.can_log = opt.can_log;
   lcfg.bus.modbus = opt.modbus;
+  // Below the loop, so the loop always preempts it; not real-time when the loop is not.
+  lcfg.bus.io_priority = opt.io_priority >= 0 ? opt.io_priority : std::max(opt.rt_priority - 1, 0);
   CtlLoop loop(key, board, lcfg);
   if (!loop.ok()) {
     std::fprintf(stderr, "sonoservo-ctl: %s\n", loop.error().c_str());

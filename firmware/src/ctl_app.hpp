@@ -17,6 +17,7 @@ struct CtlOptions {
   std::string port_file;       ///< write the bound UDP port here once listening
   bool quiet = false;
   int rt_priority = 0;          ///< SCHED_FIFO priority, 0 = leave the scheduler alone
+  int io_priority = -1;         ///< SCHED_FIFO priority of bus I/O threads; −1: rt_priority − 1
   int cpu = -1;                 ///< pin the loop to this CPU, −1 = no pinning
   int overrun_limit = 0;        ///< consecutive overruns → controlled stop; 0: the board's
   bool require_rt = false;      ///< refuse to start when the real-time set-up is incomplete

@@ -37,6 +37,7 @@ CtlLoop::CtlLoop(const protocol::Key& key, const Board& board, const CtlLoopConf
   }
   if (!bus_stack_.build(board_, board_.home, cfg.bus, error_)) return;
   controller_ = std::make_unique<JointController>(board_, *kin, bus_stack_.bus());
+  if (bus_stack_.sim() != nullptr) controller_->bound_every_step();
 }
 
 bool CtlLoop::open(const protocol_io::Address& listen, std::string& error) {
@@ -229,8 +230,10 @@ void CtlLoop::cycle(std::int64_t now_ns, bool overrun, std::int64_t wake_latency
   bus.begin_cycle(now_ns);
   controller_->step(now_ns, dt_s, link_.endpoint().last_rx_ns(), overrun, poll_inputs(now_ns));
   bus.end_cycle(now_ns);
-  // The simulated plant moves by the same time (a real bus's drives move by themselves).
-  bus.advance(dt_ns);
+  // The simulated plant moves by the controller's step (a real bus's drives move by
+  // themselves): at most JointController::kMaxStepPeriods periods, so a stall of this computer
+  // stretches the simulated world's time instead of moving the robot on a stale command.
+  bus.advance(JointController::bounded_step_ns(dt_ns, board_.period_ns));
   if (truth_.is_open()) publish_truth(now_ns);
   link_.endpoint().set_status(static_cast<std::uint8_t>(controller_->mode()));
   report_faults(now_ns);

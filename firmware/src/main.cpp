@@ -33,6 +33,10 @@ int run(int argc, char** argv) {
   app.add_flag("--quiet", opt.quiet, "print nothing but errors");
   app.add_option("--rt-priority", opt.rt_priority, "SCHED_FIFO priority (1-99; 0: not real-time)")
       ->check(CLI::Range(0, 99));
+  app.add_option("--io-priority", opt.io_priority,
+                 "SCHED_FIFO priority of the bus's I/O thread (Modbus; 0: not real-time; "
+                 "default: one below --rt-priority)")
+      ->check(CLI::Range(0, 99));
   app.add_option("--cpu", opt.cpu, "pin the control loop to this CPU")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--overrun-limit", opt.overrun_limit,

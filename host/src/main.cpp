@@ -176,6 +176,10 @@ int run(int argc, char** argv) {
   drv->add_option("--duration", drv_opt.duration_s, "exit after this many seconds (0: on signal)")
       ->check(CLI::NonNegativeNumber);
   drv->add_flag("--quiet", drv_opt.quiet, "print nothing but errors");
+  drv->add_option("--rt-priority", drv_opt.rt_priority,
+                  "SCHED_FIFO priority of the simulated drives (1-99; 0: not real-time), so "
+                  "that a busy computer does not make them miss their heartbeat")
+      ->check(CLI::Range(0, 99));
 
   auto* track = app.add_subcommand("track", "the instrument tracking pipeline");
   track->require_subcommand(1);

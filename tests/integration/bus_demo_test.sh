@@ -34,8 +34,10 @@ run_bus() {  # name, sim args..., --, ctl args...
   while [ "$1" != "--" ]; do sim_args+=("$1"); shift; done
   shift
   rm -f "$dir/ready"
+  # SCHED_FIFO (as root; a warning otherwise): the drives stand in for hardware that a busy
+  # computer cannot delay, as the controller's loop and its bus I/O thread are real-time too.
   "$host" sim drives --board "$boards/sim3.yaml" --ready-file "$dir/ready" --quiet \
-    "${sim_args[@]}" >"$dir/$name-sim.log" 2>&1 &
+    --rt-priority 10 "${sim_args[@]}" >"$dir/$name-sim.log" 2>&1 &
   sim_pid=$!
   if ! wait_ready "$dir/ready"; then
     bad "$name: sim drives did not become ready: $(cat "$dir/$name-sim.log")"
@@ -58,9 +60,19 @@ run_bus() {  # name, sim args..., --, ctl args...
   sim_pid=""
 }
 
+# The deadlines of sim3 (20 ms drive heartbeat, 10 ms Modbus response) are a real-time
+# computer's. Here frames cross the kernel's loopback and pty paths, whose deferred work runs in
+# SCHED_OTHER kernel threads (ksoftirqd, the tty flip-buffer worker): on a shared CI computer
+# they were late by over 10 ms twice, and the drives were rightly disabled. This test checks the
+# closed loop over the buses, not those deadlines, so it gives them 100 ms and 40 ms; the
+# timeouts themselves are tested in test_modbus_io and test_canopen (on simulated clocks there)
+# and by test_bus_faults.
+sed 's/^  drive_heartbeat_ms: 20$/  drive_heartbeat_ms: 100/' "$boards/sim3.yaml" >"$dir/sim3_slack.yaml"
+grep -q '^  drive_heartbeat_ms: 100$' "$dir/sim3_slack.yaml" || bad "sim3.yaml: no heartbeat line to relax"
 # sim3 on CANopen, homed by the drives' own homing mode (CiA 402 mode 6, method 35).
-{ cat "$boards/sim3.yaml"; printf 'canopen:\n  homing: {method: drive, drive_method: 35}\n'; } \
+{ cat "$dir/sim3_slack.yaml"; printf 'canopen:\n  homing: {method: drive, drive_method: 35}\n'; } \
   >"$dir/sim3_canopen.yaml"
+{ cat "$dir/sim3_slack.yaml"; printf 'modbus:\n  timeout_ms: 40\n'; } >"$dir/sim3_modbus.yaml"
 run_bus canopen-slcan --protocol canopen --slcan-link "$dir/tty" -- \
   --board "$dir/sim3_canopen.yaml" --bus canopen --can "slcan:$dir/tty" --can-log "$dir/can.log"
 if [ -s "$dir/can.log" ] && grep -qE '^\([0-9]+\.[0-9]{6}\) [a-z0-9]+ 080#$' "$dir/can.log"; then
@@ -75,6 +87,6 @@ else
   bad "no RPDO1 with homing mode in the candump log"
 fi
 run_bus modbus-tcp --protocol modbus --modbus-listen 127.0.0.1:0 -- \
-  --board "$boards/sim3.yaml" --bus modbus --modbus "127.0.0.1:@READY@"
+  --board "$dir/sim3_modbus.yaml" --bus modbus --modbus "127.0.0.1:@READY@"
 echo "bus demo: $pass passed, $fail failed"
 [ "$fail" = 0 ]

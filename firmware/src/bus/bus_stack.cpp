@@ -109,7 +109,7 @@ bool BusStack::build(const Board& board, const JointVector& q0, const BusOptions
             "board '" + name + "': bus modbus needs modbus.device in the board file or --modbus";
         return false;
       }
-      auto bus = std::make_unique<ModbusBus>(b);
+      auto bus = std::make_unique<ModbusBus>(b, opt.io_priority);
       modbus_ = bus.get();
       bus_ = std::move(bus);
       description_ =
@@ -126,6 +126,7 @@ bool BusStack::build(const Board& board, const JointVector& q0, const BusOptions
     return false;
   }
   if (canopen_ != nullptr) warnings_ = canopen_->warnings();
+  if (modbus_ != nullptr) warnings_ = modbus_->warning();
   return true;
 }
 

@@ -28,6 +28,7 @@ struct BusOptions {
   std::string can_spec;  ///< "slcan:/dev/ttyACM0[@baud]", "socketcan:can0", "gs_usb[…]"; "" = board
   std::string can_log;  ///< candump -l format log of every CAN frame; "" = none
   std::string modbus;   ///< "HOST:PORT" (TCP) or a tty path (RTU); "" = the board's
+  int io_priority = 0;  ///< SCHED_FIFO priority of a bus I/O thread (Modbus); 0 = SCHED_OTHER
 };
 
 class BusStack {

@@ -319,6 +319,15 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
   }
   if (bus_homing_) step_bus_homing();
   const bool powered = mode_ != Mode::kOff && mode_ != Mode::kFault && mode_ != Mode::kEnabling;
+  // After a stall of the loop, position drives stood at the last setpoint: the motion goes on
+  // from it by a bounded step. Torque drives kept the last effort and moved: the whole gap.
+  const auto dt_ns = static_cast<std::int64_t>(dt_s * 1e9);
+  const std::int64_t step_ns = hold_on_stall_ ? bounded_step_ns(dt_ns, board_.period_ns) : dt_ns;
+  if (step_ns < dt_ns) {
+    ++late_steps_;
+    late_time_ns_ += dt_ns - step_ns;
+    dt_s = static_cast<double>(step_ns) * 1e-9;
+  }
   if (powered && !bus_homing_) {
     run_motion(dt_s);
   } else {

@@ -70,6 +70,19 @@ class JointController {
   /// In-loop IK misses (kNotConverged) in a row that raise the joint-limit fault: at most
   /// kMaxIkMisses − 1 cycles in a row are dead-reckoned.
   static constexpr int kMaxIkMisses = 3;
+  /// A cycle later than this many periods after the previous one (the loop stalled) advances
+  /// the motion by only this many periods when the drives hold their last setpoint meanwhile
+  /// (any position drive on the board): the motion resumes where the drives stopped instead of
+  /// jumping its setpoint ahead by the whole gap. Watchdogs still run on real time.
+  static constexpr std::int64_t kMaxStepPeriods = 2;
+
+  /// The step of a cycle dt_ns long on a board of period period_ns: dt_ns, at most
+  /// kMaxStepPeriods · period_ns [ns]. The simulated plant is advanced by the same bound, so a
+  /// stall of the host computer is not simulated as motion of the robot.
+  [[nodiscard]] static std::int64_t bounded_step_ns(std::int64_t dt_ns, std::int64_t period_ns) {
+    const std::int64_t cap = kMaxStepPeriods * period_ns;
+    return period_ns > 0 && dt_ns > cap ? cap : dt_ns;
+  }
 
   /// `kin` and `bus` must outlive the controller. The robot starts off, at the bus's current
   /// position.
@@ -80,6 +93,9 @@ class JointController {
   /// A new host session replaced the old one: following and moves commanded by the old host
   /// stop here (hold).
   void on_session_opened(std::int64_t now_ns);
+  /// The plant is simulated in this process and advanced by bounded_step_ns(): every step is
+  /// bounded, torque drives included, so the controller stays in step with the plant.
+  void bound_every_step() { hold_on_stall_ = true; }
   /// One control cycle of length dt_s ending at now_ns. `last_host_rx_ns`: last authentic frame.
   void step(std::int64_t now_ns, double dt_s, std::int64_t last_host_rx_ns, bool overrun,
             const ExternalInputs& ext = {});
@@ -100,6 +116,9 @@ class JointController {
   [[nodiscard]] const Eigen::Vector3d& tool_reference_mm() const { return tool_ref_mm_; }
   /// In-loop IK cycles in a row that did not converge (0 after a converged one).
   [[nodiscard]] int ik_misses() const { return ik_misses_; }
+  /// Cycles whose motion step was bounded (kMaxStepPeriods), and the motion time they lost [ns].
+  [[nodiscard]] std::uint64_t late_steps() const { return late_steps_; }
+  [[nodiscard]] std::int64_t late_time_ns() const { return late_time_ns_; }
 
  private:
   enum class Space : std::uint8_t { kNone, kCartesian, kJoint };
@@ -156,8 +175,11 @@ class JointController {
   std::int64_t now_ns_ = 0;
   double dt_prev_s_ = 0.0;  ///< length of the previous cycle [s], 0 after a re-sync
   bool homed_ = false;
-  bool bus_homing_ = false;  ///< the drives are homing themselves (CiA 402 homing mode)
-  int ik_misses_ = 0;        ///< in-loop IK cycles in a row without convergence
+  bool bus_homing_ = false;     ///< the drives are homing themselves (CiA 402 homing mode)
+  int ik_misses_ = 0;           ///< in-loop IK cycles in a row without convergence
+  bool hold_on_stall_ = false;  ///< some drive holds its setpoint when the loop stalls
+  std::uint64_t late_steps_ = 0;
+  std::int64_t late_time_ns_ = 0;
 };
 
 }  // namespace sonoservo::fw

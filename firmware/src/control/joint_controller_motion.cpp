@@ -31,8 +31,10 @@ JointController::JointController(const Board& board, const Kinematics& kin, Join
       path_(board.path, board.path_law),
       n_(board.n_joints),
       port_(board.port) {
-  for (std::size_t i = 0; i < n_; ++i)
+  for (std::size_t i = 0; i < n_; ++i) {
     joint_path_[i] = JerkLimitedPath(joint_limits(board.joints[i]));
+    hold_on_stall_ = hold_on_stall_ || board.joints[i].drive_mode != DriveMode::kTorque;
+  }
   bus_.read(std::span(feedback_.data(), n_));
   for (std::size_t i = 0; i < n_; ++i) {
     q_meas_[static_cast<Eigen::Index>(i)] = feedback_[i].position;

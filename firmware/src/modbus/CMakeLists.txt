@@ -13,5 +13,5 @@ pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 find_package(Threads REQUIRED)
 add_library(sonoservo_modbus_io STATIC io/modbus_link.cpp io/modbus_bus.cpp
   io/modbus_worker.cpp)
-target_link_libraries(sonoservo_modbus_io PUBLIC sonoservo_modbus sonoservo_protocol
+target_link_libraries(sonoservo_modbus_io PUBLIC sonoservo_modbus sonoservo_protocol sonoservo_protocol_io
                       PRIVATE PkgConfig::MODBUS Threads::Threads sonoservo_flags)

@@ -54,6 +54,7 @@ void SessionClient::pump() {
       }
     } else if (const auto* n = std::get_if<Nack>(&r.message)) {
       last_nack = *n;
+      ++nacks;
       const std::uint64_t bit = 1ULL << (static_cast<unsigned>(n->reason) & 63U);
       if ((nack_reasons & bit) == 0) {
         say("  controller refused %s %u: %s\n", to_string(static_cast<MsgType>(n->ref_type)),

@@ -55,6 +55,7 @@ class SessionClient {
   std::uint64_t states = 0;
   std::optional<protocol::Nack> last_nack;
   std::uint64_t nack_reasons = 0;  ///< bit r: a NACK with reason r arrived
+  std::uint64_t nacks = 0;         ///< NACKs received
   std::vector<protocol::FaultEvent> faults;
 
  private:

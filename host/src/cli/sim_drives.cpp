@@ -214,6 +214,13 @@ int run_sim_drives(const SimDrivesOptions& opt) {
     faults.push_back(f);
   }
   sd::install_stop_signals();
+  // Before any thread starts (the Modbus server's inherits it).
+  if (opt.rt_priority > 0 && !sd::set_realtime(opt.rt_priority, error)) {
+    std::fprintf(stderr,
+                 "sonoservo sim drives: warning: %s; running without real-time "
+                 "scheduling\n",
+                 error.c_str());
+  }
   if (!canopen) {
 #if SONOSERVO_HAVE_SIM_MODBUS
     return run_modbus(board, opt, faults);

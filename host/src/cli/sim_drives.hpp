@@ -20,6 +20,7 @@ struct SimDrivesOptions {
   std::string ready_file;   ///< written once serving: pty slave path or TCP port
   double duration_s = 0.0;  ///< 0: until SIGINT/SIGTERM
   bool quiet = false;       ///< print nothing but errors
+  int rt_priority = 0;      ///< SCHED_FIFO priority of the simulator; 0: not real-time
 };
 
 /// The board used when --board is not given.

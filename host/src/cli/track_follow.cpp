@@ -521,6 +521,17 @@ int run_track_follow(const TrackFollowOptions& opt) {
       static_cast<unsigned long long>(c.disconnects));
   std::printf("latency tracker frame → GOAL sent: median %.1f ms, p95 %.1f ms\n",
               percentile(latency_ms, 50), percentile(latency_ms, 95));
+  std::size_t raised = 0;
+  for (const protocol::FaultEvent& ev : s.faults) raised += ev.raised ? 1 : 0;
+  const protocol::LoopStats& loop = s.state.loop;
+  std::printf(
+      "controller: %llu refusals%s%s, %zu faults raised; loop period p50 %.1f us, p99 %.1f us, "
+      "max %.1f us, %u overruns in %llu cycles\n",
+      static_cast<unsigned long long>(s.nacks), s.last_nack ? ", the last: " : "",
+      s.last_nack ? protocol::explain(s.last_nack->reason) : "", raised,
+      static_cast<double>(loop.period_p50_ns) / 1e3, static_cast<double>(loop.period_p99_ns) / 1e3,
+      static_cast<double>(loop.period_max_ns) / 1e3, loop.overruns,
+      static_cast<unsigned long long>(loop.cycles));
   if (opt.ept) {
     const Eigen::Vector3d corr = ept.result().correction_mm;
     std::printf(

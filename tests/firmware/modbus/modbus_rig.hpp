@@ -35,6 +35,7 @@ struct RigOptions {
   std::int64_t reconnect_ns = 100'000'000;
   std::int64_t heartbeat_ns = 50'000'000;
   std::uint32_t rate_divider = 1;
+  int io_priority = 0;  ///< the worker's SCHED_FIFO priority, 0: SCHED_OTHER
 };
 
 inline Board modbus_board(const RigOptions& o) {
@@ -62,7 +63,7 @@ struct Rig {
     EXPECT_TRUE(started) << err;
     device = "127.0.0.1:" + std::to_string(sim->port());
     board.modbus.device.assign(device);
-    bus = std::make_unique<ModbusBus>(board);
+    bus = std::make_unique<ModbusBus>(board, o.io_priority);
   }
   ~Rig() {
     bus.reset();

@@ -2,8 +2,13 @@
 // following a ramp of targets, word orders, counters.
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 #include "modbus/drive_register_map.hpp"
 #include "modbus_rig.hpp"
@@ -11,7 +16,6 @@
 namespace sonoservo::fw::modbus_test {
 namespace {
 
-using protocol::FaultCode;
 
 constexpr double kTol = 0.15;  ///< [mm] position tolerance (see the ramp test)
 
@@ -150,6 +154,43 @@ TEST(ModbusBus, CountersAndFeedbackAge) {
   std::printf("rounds %llu, round p50 %.1f us, max %.1f us\n",
               static_cast<unsigned long long>(c.rounds), static_cast<double>(c.round_p50_ns) * 1e-3,
               static_cast<double>(c.round_max_ns) * 1e-3);
+}
+
+// SCHED_FIFO threads of this process and their priorities, from /proc/self/task.
+std::vector<int> fifo_priorities() {
+  std::vector<int> out;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task")) {
+    const auto tid = static_cast<pid_t>(std::stol(e.path().filename().string()));
+    sched_param sp{};
+    if (sched_getscheduler(tid) == SCHED_FIFO && sched_getparam(tid, &sp) == 0) {
+      out.push_back(sp.sched_priority);
+    }
+  }
+  return out;
+}
+
+TEST(ModbusBus, WorkerRunsAtTheIoPriorityOrSaysWhyNot) {
+  ASSERT_TRUE(fifo_priorities().empty()) << "the test process is already real-time";
+  RigOptions o;
+  o.io_priority = 3;
+  {
+    Rig rig(o);
+    ASSERT_TRUE(rig.init());
+    const std::vector<int> fifo = fifo_priorities();
+    if (rig.bus->warning().empty()) {
+      ASSERT_EQ(fifo.size(), 1U);  // the worker, and nothing else
+      EXPECT_EQ(fifo[0], 3);
+    } else {  // not permitted here (no CAP_SYS_NICE): said, and the bus still works
+      std::printf("%s\n", rig.bus->warning().c_str());
+      EXPECT_NE(rig.bus->warning().find("SCHED_FIFO priority 3"), std::string::npos);
+      EXPECT_TRUE(fifo.empty());
+    }
+    EXPECT_TRUE(rig.run_until([&] { return rig.bus->counters().rounds > 5; }, 2000));
+  }
+  Rig plain;  // no priority: SCHED_OTHER
+  ASSERT_TRUE(plain.init());
+  EXPECT_TRUE(plain.bus->warning().empty());
+  EXPECT_TRUE(fifo_priorities().empty());
 }
 
 TEST(ModbusBus, InitFailsWithTheCauseWhenNothingListens) {

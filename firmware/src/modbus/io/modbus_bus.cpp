@@ -2,8 +2,12 @@
 // modbus_worker.cpp.
 #include "modbus/io/modbus_bus.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include "modbus/io/modbus_worker.hpp"
 #include "sonoservo/protocol/types.hpp"
+#include "sonoservo/protocol_io/errno_text.hpp"
 
 namespace sonoservo::fw {
 
@@ -18,8 +22,9 @@ constexpr std::uint32_t bit(protocol::FaultCode c) {
 
 }  // namespace
 
-ModbusBus::ModbusBus(const Board& board)
+ModbusBus::ModbusBus(const Board& board, int io_priority)
     : board_(board),
+      io_priority_(io_priority),
       n_(board.n_joints),
       round_period_ns_(board.period_ns *
                        static_cast<std::int64_t>(
@@ -77,6 +82,23 @@ bool ModbusBus::init(std::string& error) {
   running_.store(true);
   // The worker starts from a copy made here: fb_ belongs to the controller from now on.
   worker_ = std::thread([this, initial = fb_] { worker_main(initial); });
+  // Set from here, not by the worker, so that a refusal can be reported. Until then the worker
+  // runs with the creating thread's policy, for the few microseconds this takes.
+  warning_.clear();
+  sched_param sp{};
+  int policy = SCHED_OTHER;
+  if (io_priority_ > 0) {
+    policy = SCHED_FIFO;
+    sp.sched_priority = io_priority_;
+  }
+  const int rc = pthread_setschedparam(worker_.native_handle(), policy, &sp);
+  if (rc != 0) {
+    warning_ = "modbus: cannot run the I/O worker at SCHED_FIFO priority " +
+               std::to_string(io_priority_) + " (" + protocol_io::errno_text(rc) +
+               "); it runs SCHED_OTHER and may miss the drive heartbeat on a busy computer";
+    sp.sched_priority = 0;
+    pthread_setschedparam(worker_.native_handle(), SCHED_OTHER, &sp);
+  }
   return true;
 }
 

@@ -1,6 +1,6 @@
 // JointBus over Modbus TCP or RTU drives (docs/buses.md; register map in
 // modbus/drive_register_map.hpp). A Modbus round trip does not fit a 1 ms cycle reliably, so
-// the I/O runs on a worker thread of its own (SCHED_OTHER): each round it writes every joint's
+// the I/O runs on a worker thread of its own: each round it writes every joint's
 // command block and reads its status block, at most once every rate_divider · period, and
 // publishes the feedback through a lock-free latest-value handoff. The controller's calls
 // (begin_cycle, read, write, end_cycle, enable, disable, fault_*) only copy snapshots: no lock,
@@ -22,12 +22,19 @@
 // after a lost connection, or 3 rounds in which no drive answered at all, the worker closes
 // the connection and tries again every modbus.reconnect_ns by itself. No drive homing
 // (start_homing() returns false). The worker inherits the creating thread's CPU affinity.
+//
+// Scheduling: the worker is SCHED_OTHER unless given an I/O priority, then SCHED_FIFO at it
+// (sonoservo-ctl: one below the loop's --rt-priority). It sleeps in poll() between requests,
+// so a real-time worker costs the loop nothing, but it keeps the feedback fresh when the rest
+// of the machine is busy: a SCHED_OTHER worker on a loaded computer can miss the drive
+// heartbeat (seen: 36 ms without a round, heartbeat 20 ms).
 #pragma once
 
 #include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "board/board.hpp"
@@ -87,7 +94,8 @@ struct ModbusCounters {
 class ModbusBus final : public JointBus {
  public:
   /// Drives of `board` (bus: modbus): joint i is unit board.joints[i].bus_node_id.
-  explicit ModbusBus(const Board& board);
+  /// `io_priority`: SCHED_FIFO priority of the I/O worker (1..99), 0 = SCHED_OTHER.
+  explicit ModbusBus(const Board& board, int io_priority = 0);
   ~ModbusBus() override;
   ModbusBus(const ModbusBus&) = delete;
   ModbusBus& operator=(const ModbusBus&) = delete;
@@ -111,6 +119,8 @@ class ModbusBus final : public JointBus {
   void stop();
   /// Worker counters (any thread).
   [[nodiscard]] modbus::ModbusCounters counters() const;
+  /// What init() could not set up but runs without (the worker's priority), "" when none.
+  [[nodiscard]] const std::string& warning() const { return warning_; }
   /// Age of joint i's feedback at the last begin_cycle [ns].
   [[nodiscard]] std::int64_t feedback_age_ns(std::size_t i) const;
   /// Raw status block of joint i as of the last begin_cycle (diagnostics, tests).
@@ -126,6 +136,8 @@ class ModbusBus final : public JointBus {
   void update_faults(std::int64_t now_ns);
 
   Board board_;
+  int io_priority_;
+  std::string warning_;
   std::size_t n_;
   std::int64_t round_period_ns_;
 

@@ -1,10 +1,9 @@
 // ModbusBus's I/O worker thread: rounds of (write command block, read status block) per joint,
 // at most one round every rate_divider · period, reconnection after a lost connection, and the
-// counters. Not real-time: SCHED_OTHER, may block in libmodbus up to the response timeout.
+// counters. May block in libmodbus up to the response timeout; its scheduling policy is set by
+// ModbusBus::init().
 #include "modbus/io/modbus_worker.hpp"
 
-#include <pthread.h>
-#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -154,11 +153,6 @@ void ModbusBus::worker_round(modbus::FeedbackSnapshot& fb, const modbus::Command
 }
 
 void ModbusBus::worker_main(modbus::FeedbackSnapshot fb) {
-  // Not real-time, whatever the creating thread was.
-  sched_param sp{};
-  sp.sched_priority = 0;
-  pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
-
   modbus::CommandSnapshot cmd{};
   std::int64_t next_round_ns = modbus_monotonic_ns();
   while (running_.load(std::memory_order_relaxed)) {

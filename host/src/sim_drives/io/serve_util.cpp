@@ -1,10 +1,14 @@
 #include "sim_drives/io/serve_util.hpp"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+
+#include "sonoservo/protocol_io/errno_text.hpp"
 
 namespace sonoservo::host::sim_drives {
 namespace {
@@ -20,6 +24,16 @@ std::int64_t mono_ns() {
   timespec ts{};
   ::clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+bool set_realtime(int priority, std::string& error) {
+  sched_param sp{};
+  sp.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (rc == 0) return true;
+  error = "cannot set SCHED_FIFO priority " + std::to_string(priority) + " (" +
+          protocol_io::errno_text(rc) + ")";
+  return false;
 }
 
 void install_stop_signals() {
