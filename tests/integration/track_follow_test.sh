@@ -52,7 +52,10 @@ if [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ]; then
   rms=$(grep '^following error (true' "$dir/world.out" | grep -o 'RMS [0-9.]* mm' | awk '{print $2}')
   if [ -n "$rms" ] && awk -v r="$rms" 'BEGIN {exit !(r < 1.5)}'; then
     ok "following error RMS $rms mm (truth, after 3 s, marker seen)"
-  else bad "following error: $(cat "$dir/world.out"); track follow: $out"; fi
+  else
+    modes=$(awk -F, 'NR > 1 {n[$NF]++} END {for (m in n) printf "%s %d, ", m, n[m]}' "$dir/follow.csv")
+    bad "following error: $(cat "$dir/world.out"); track follow: $out; modes in the log: $modes"
+  fi
   corr=$(grep -o 'EPT: done;.*correction ([-0-9., ]*) mm' <<<"$out" | grep -o '([-0-9., ]*)' | tr -d '() ')
   if [ -n "$corr" ] && awk -F, -v c="$corr" 'BEGIN {split(c, a, ","); exit !(sqrt(a[1]^2 + a[2]^2 + a[3]^2) < 1.5)}'; then
     ok "EPT scanned during the hold: correction ($corr) mm"
