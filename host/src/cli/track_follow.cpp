@@ -194,7 +194,9 @@ int run_track_follow(const TrackFollowOptions& opt) {
 
   HostLink link(key, protocol::EndpointConfig{});
   if (!link.open(addr, error)) return fail(error);
-  SessionClient s(link, opt.quiet);
+  // Refusals and faults are printed even with --quiet (the first of each reason): a refused
+  // GOAL can latch a fault that holds the robot for the rest of the run.
+  SessionClient s(link, /*quiet=*/false);
   if (!s.wait_for([&link] { return link.endpoint().established(); }, 3.0) ||
       !s.wait_for([&s] { return s.states > 0; }, 2.0)) {
     return fail("no session with the controller at " + opt.controller +

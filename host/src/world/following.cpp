@@ -6,11 +6,13 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "bus/sim_bus.hpp"
 #include "control/joint_controller.hpp"
 #include "kinematics/factory.hpp"
+#include "world/ept_follow.hpp"
 
 namespace sonoservo::world {
 
@@ -93,28 +95,27 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
   std::mt19937_64 rng(opt.seed);
   std::mt19937_64 beam_rng(opt.seed ^ 0xE97ULL);
 
-  // EPT: the technician holds the probe still for the scan; the scan pattern's clock τ pauses.
+  // EPT: the technician holds the probe still at ept_at_s (the scan pattern's clock τ pauses),
+  // and the follower has to see it, as in real time (world/ept_follow.hpp): the hold lasts the
+  // still window, the time to see it, the scan and a margin.
+  EptFollowOptions ept_opt;
+  ept_opt.scan = opt.ept_scan;
+  EptFollower ept(ept_opt);
   const double ept_len_s = opt.ept ? EptScan(opt.ept_scan, Eigen::Vector3d::UnitX(),
                                              Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero())
                                          .duration_s()
                                    : 0.0;
-  // The probe is held still for 1 s before the scan (the follower's filter settles), then the
-  // scan.
-  const double ept_hold_s = opt.ept ? 1.0 + ept_len_s : 0.0;
-  const double scan_t0 = opt.ept_at_s + 1.0;
+  const double ept_hold_s = opt.ept ? 2.0 * ept_opt.still_window_s + ept_len_s + 1.0 : 0.0;
   res.ept_duration_s = ept_hold_s;
-  const auto in_ept = [&](double t) {
+  const auto in_hold = [&](double t) {
     return opt.ept && t >= opt.ept_at_s && t < opt.ept_at_s + ept_hold_s;
   };
-  const auto scanning = [&](double t) { return in_ept(t) && t >= scan_t0; };
   const auto scan_clock = [&](double t) {
     if (!opt.ept || t < opt.ept_at_s) return t;
-    return in_ept(t) ? opt.ept_at_s : t - ept_hold_s;
+    return in_hold(t) ? opt.ept_at_s : t - ept_hold_s;
   };
-  std::optional<EptScan> ept;
-  bool ept_finished = false;
-  Eigen::Vector3d ept_c_goal = Eigen::Vector3d::Zero();  // the correction in the goal frame
-  Eigen::Matrix3d R_goal = Eigen::Matrix3d::Identity();
+  const auto scanning = [&] { return ept.phase() == EptFollower::Phase::kScanning; };
+  double scan_end_s = -1e300;  // when the last scan ended (done or abandoned)
 
   // B-mode alignment: the phantom's wires, laid out around the freehand probe's start pose; both
   // probes image them at the image rate (taken together, with the encoders).
@@ -170,23 +171,17 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     const double tau = scan_clock(t);
     const Iso R_des = scene.desired(tau);
     const Eigen::Vector3d actual = kin->forward(true_q()).position_mm;
-    if (ept && scanning(t) && k % 10 == 0) {
-      ept->add_reading(t - scan_t0,
-                       received_energy(R_des * scene.T_F_R.inverse(), actual, opt.beam, beam_rng),
-                       kin->forward(ctl.q_measured()).position_mm);
-    }
-    if (ept && !ept_finished && !in_ept(t) && t >= opt.ept_at_s) {
-      ept_finished = true;
-      const EptScan::Result r = ept->result();
-      res.ept_ok = r.ok;
-      res.ept_error = r.error;
-      res.ept_correction_mm = r.correction_mm;
-      if (r.ok) ept_c_goal = R_goal.transpose() * r.correction_mm;
+    // The energy sensor streams at 100 Hz, with the tip where the encoders put it.
+    if (opt.ept && k % 10 == 0) {
+      const bool was_scanning = scanning();
+      ept.on_energy(t, received_energy(R_des * scene.T_F_R.inverse(), actual, opt.beam, beam_rng),
+                    kin->forward(ctl.q_measured()).position_mm);
+      if (was_scanning && !scanning()) scan_end_s = t;
     }
     if (bmode_on && now >= next_image) {
       next_image += image_ns;
       // While following a seen marker, and not during the EPT hold (the robot scans on purpose).
-      if (t >= opt.bmode_align.start_s && ref.valid && !in_ept(t)) {
+      if (t >= opt.bmode_align.start_s && ref.valid && !scanning()) {
         ++res.bmode_images;
         const std::vector<BmodeDot> robot_dots =
             simulate_bmode_dots(wires, pose(kin->forward(true_q())), opt.bmode_align, image_rng);
@@ -220,19 +215,15 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         goal = filter.update(T_GOAL.translation(), 1.0 / opt.tracker_rate_hz);
         // Before the EPT scan's offsets: EPT then measures what B-mode left.
         if (opt.bmode) goal += T_GOAL.linear() * aligner.correction();
-        if (scanning(t)) {
-          // Across the beam: the goal frame's x and y (the robot probe's lateral axes).
-          if (!ept) {
-            R_goal = T_GOAL.linear();
-            ept.emplace(opt.ept_scan, R_goal.col(0), R_goal.col(1), goal);
-          }
-          ept->add_goal(goal);
-          goal += ept->offset(t - scan_t0);
-        } else if (ept_finished) {
-          goal += T_GOAL.linear() * ept_c_goal;
+        if (opt.ept) {
+          // Sees the hold, scans across the beam (the goal frame's x and y: the robot probe's
+          // lateral axes), then corrects every goal.
+          const bool was_scanning = scanning();
+          goal = ept.on_goal(t, T_GOAL, goal);
+          if (was_scanning && !scanning()) scan_end_s = t;
         }
         ref.set(goal, filter.velocity(), lead_total_s, t, T_GOAL.linear());
-        ref.valid = !in_ept(t);  // not with the scan's offsets
+        ref.valid = !scanning();  // not with the scan's offsets
         // Within the controller's goal-step limit of the last goal it accepted.
         if (have_sent) goal = limit_step(last_sent, goal, 0.8 * board.safety.goal_step_max_mm);
         last_sent = goal;
@@ -241,6 +232,10 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         g.target_valid = false;
         filter.reset();
         ref.valid = false;
+        if (opt.ept && scanning()) {
+          ept.on_lost(t);
+          scan_end_s = t;
+        }
       }
       for (int i = 0; i < 3; ++i)
         g.position_mm[static_cast<std::size_t>(i)] = static_cast<float>(goal[i]);
@@ -257,11 +252,13 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     }
     const double e = (actual - R_des.translation()).norm();
     // Statistics while the marker is seen (and 1 s after it comes back).
-    // Not during the EPT scan either (the robot steps across the beam on purpose), nor 1 s after.
+    // Not during the EPT hold or a scan either (the robot steps across the beam on purpose),
+    // nor 1 s after.
     const bool counted =
         t >= opt.settle_s &&
         !(opt.occlude_from_s >= 0.0 && t >= opt.occlude_from_s && t < opt.occlude_to_s + 1.0) &&
-        !(opt.ept && t >= opt.ept_at_s && t < opt.ept_at_s + ept_hold_s + 1.0);
+        !(opt.ept && t >= opt.ept_at_s && t < opt.ept_at_s + ept_hold_s + 1.0) && !scanning() &&
+        t >= scan_end_s + 1.0;
     if (counted) {
       sq += e * e;
       sum += e;
@@ -271,7 +268,26 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
     }
     if (k % 10 == 0) res.log.push_back({t, R_des.translation(), actual, !occluded_now});
   }
-  if (opt.ept && !ept_finished) res.ept_error = "the run ended before the EPT scan did";
+  if (opt.ept) {
+    res.ept_scans = ept.scans_started();
+    switch (ept.phase()) {
+      case EptFollower::Phase::kDone:
+        res.ept_ok = true;
+        res.ept_correction_mm = ept.result().correction_mm;
+        break;
+      case EptFollower::Phase::kScanning:
+        res.ept_error = "the run ended during the EPT scan";
+        break;
+      case EptFollower::Phase::kGaveUp:
+        res.ept_error = "gave up after " + std::to_string(ept.scans_abandoned()) +
+                        " abandoned scans; the last: " + ept.last_failure();
+        break;
+      case EptFollower::Phase::kWaiting:
+        res.ept_error = ept.scans_abandoned() > 0 ? "the scan was abandoned: " + ept.last_failure()
+                                                  : "the follower saw no still second to scan in";
+        break;
+    }
+  }
   if (n_err > 0) {
     res.rms_mm = std::sqrt(sq / static_cast<double>(n_err));
     res.mean_mm = sum / static_cast<double>(n_err);

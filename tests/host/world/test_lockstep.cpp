@@ -157,12 +157,46 @@ TEST(Following, EptScanCorrectsTheCalibrationBias) {
   ASSERT_TRUE(ept.ept_ok) << ept.ept_error;
   std::printf(
       "without EPT rms %.3f mean %.3f; with EPT rms %.3f mean %.3f mm; correction (%.2f, "
-      "%.2f, %.2f) mm over a %.1f s scan\n",
+      "%.2f, %.2f) mm; the follower saw the %.1f s hold and started %zu scan(s)\n",
       plain.rms_mm, plain.mean_mm, ept.rms_mm, ept.mean_mm, ept.ept_correction_mm.x(),
-      ept.ept_correction_mm.y(), ept.ept_correction_mm.z(), ept.ept_duration_s);
+      ept.ept_correction_mm.y(), ept.ept_correction_mm.z(), ept.ept_duration_s, ept.ept_scans);
+  std::printf(
+      "bias (lateral, elevation, axial): without (%.2f, %.2f, %.2f), with (%.2f, %.2f, "
+      "%.2f) mm\n",
+      plain.bias_mm.x(), plain.bias_mm.y(), plain.bias_mm.z(), ept.bias_mm.x(), ept.bias_mm.y(),
+      ept.bias_mm.z());
+  // The hold is seen, as in real time (EptFollower), and one scan suffices.
+  EXPECT_EQ(ept.ept_scans, 1U);
   EXPECT_GT(ept.ept_correction_mm.norm(), 0.7);
   EXPECT_LT(ept.rms_mm, 0.9 * plain.rms_mm);
   EXPECT_EQ(ept.goals_refused, 0U);
+}
+
+// The marker lost in the middle of the scan: the scan is abandoned (its half-measured peak is
+// not applied), the robot holds, and the follower scans again in the rest of the hold or says
+// why it could not.
+TEST(Following, EptScanInterruptedByAnOcclusionIsAbandoned) {
+  FollowingOptions o;
+  o.duration_s = 30.0;
+  o.us_calibration_mm = 1.5;
+  o.seed = 3;
+  o.ept = true;
+  o.occlude_from_s = o.ept_at_s + 4.0;
+  o.occlude_to_s = o.ept_at_s + 5.0;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(o.seed));
+  const FollowingResult r = run_following(arm5(), o);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  std::printf("scans %zu, ok %d (%s), moved %.3f mm while occluded, rms %.3f mm\n", r.ept_scans,
+              r.ept_ok ? 1 : 0, r.ept_error.c_str(), r.moved_while_occluded_mm, r.rms_mm);
+  EXPECT_GE(r.ept_scans, 1U);
+  if (r.ept_ok) {
+    EXPECT_GE(r.ept_scans, 2U);  // a correction only from a later, whole scan
+  } else {
+    EXPECT_FALSE(r.ept_error.empty());
+    EXPECT_TRUE(r.ept_correction_mm.isZero());
+  }
+  EXPECT_LT(r.moved_while_occluded_mm, 0.1);
+  EXPECT_EQ(r.goals_refused, 0U);
 }
 
 TEST(Following, RefusesAPortRobot) {
