@@ -62,7 +62,9 @@ endif()
 # `experiment`: the servoing paper's experiments on the lock-step world (src/world/).
 target_sources(sonoservo_host PRIVATE src/cli/experiment_cmd.cpp src/report/svg_plot.cpp
                src/cli/track_live.cpp src/cli/sim_world.cpp src/cli/sim_world_following.cpp
-               src/cli/track_follow.cpp src/cli/experiment_realtime.cpp
+               src/cli/track_follow.cpp src/cli/track_follow_cli.cpp
+               src/cli/track_follow_summary.cpp
+               src/cli/experiment_realtime.cpp
                src/cli/experiment_realtime_run.cpp src/cli/sim_controller.cpp
                src/cli/session_startup.cpp)
 target_link_libraries(sonoservo_host PRIVATE sonoservo_world sonoservo_board sonoservo_igtl)

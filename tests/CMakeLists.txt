@@ -219,7 +219,8 @@ endif()
 
 # `sonoservo console` (host/src/cli/console_*): menu grammar, sentences, accuracy statistics;
 # and the host threads' bounded queue (cli/bounded_queue.hpp).
-sonoservo_test(test_console host/cli/test_console.cpp host/cli/test_bounded_queue.cpp)
+sonoservo_test(test_console host/cli/test_console.cpp host/cli/test_bounded_queue.cpp
+  host/cli/test_track_follow_summary.cpp)
 target_link_libraries(test_console PRIVATE sonoservo_host)
 
 # The simulation-truth shared-memory file (protocol_io/sim_truth.hpp), and the real controller

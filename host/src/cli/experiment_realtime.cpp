@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "cli/experiment_realtime_run.hpp"
+#include "cli/track_follow_summary.hpp"
 #include "world/world_geometry.hpp"
 
 namespace sonoservo::host {
@@ -383,7 +384,8 @@ RealtimeFollowing realtime_following(const RealtimeOptions& opt,
   }
   if (!run.start_world(world_extra, false, out.error)) return out;
   int status = 0;
-  std::vector<std::string> tracker_extra = {"--duration", num(run_s, 1)};
+  std::vector<std::string> tracker_extra = {"--duration", num(run_s, 1), "--summary",
+                                            run.path("follow_summary.yaml")};
   if (fo.ept) tracker_extra.emplace_back("--ept");
   if (fo.bmode) tracker_extra.emplace_back("--bmode");
   if (!run.run_tracker("follow", tracker_extra, run_s + kTrackerMarginS, status, out.error)) {
@@ -452,43 +454,30 @@ RealtimeFollowing realtime_following(const RealtimeOptions& opt,
   if (!held && !occl_marked) {
     out.notes.push_back("following: the occlusion window was not reached");
   }
+  if (!fo.ept && !fo.bmode) return out;
+  FollowSummary fs;
+  std::string serr;
+  if (!read_follow_summary(run.path("follow_summary.yaml"), fs, serr)) {
+    out.notes.push_back("following: no summary from track follow (" + serr + ")");
+    if (fo.ept) res.ept_error = "no summary from track follow";
+    return out;
+  }
   if (fo.ept) {
-    // track follow's summary: "EPT: done; ...; correction (x, y, z) mm".
-    const std::string tail = run.tracker_out();
-    const std::size_t at = tail.find("EPT: done;");
-    const std::size_t c0 = at == std::string::npos ? at : tail.find("correction (", at);
-    Eigen::Vector3d corr = Eigen::Vector3d::Zero();
-    if (c0 != std::string::npos && std::sscanf(tail.c_str() + c0, "correction (%lf, %lf, %lf)",
-                                               &corr.x(), &corr.y(), &corr.z()) == 3) {
-      res.ept_ok = true;
-      res.ept_correction_mm = corr;
+    res.ept_ok = fs.ept_done();
+    res.ept_scans = fs.ept_scans;
+    if (res.ept_ok) {
+      res.ept_correction_mm = fs.ept_correction_mm;
     } else {
-      const std::size_t e0 = tail.find("EPT: ");
-      res.ept_error = e0 == std::string::npos ? "no EPT summary from track follow"
-                                              : tail.substr(e0, tail.find('\n', e0) - e0);
+      res.ept_error = fs.ept_phase + " (" + std::to_string(fs.ept_scans) + " scan(s) started, " +
+                      std::to_string(fs.ept_abandoned) + " abandoned)";
     }
     res.ept_duration_s = hold_for;
   }
   if (fo.bmode) {
-    // "B-mode: N image pairs received (I IMAGEs, ...), M used (...); correction (x, y, z) mm ...".
-    const std::string tail = run.tracker_out();
-    const std::size_t at = tail.find("B-mode: ");
-    unsigned long long received = 0;
-    std::size_t used = 0;
-    const std::size_t c0 = at == std::string::npos ? at : tail.find("correction (", at);
-    Eigen::Vector3d corr = Eigen::Vector3d::Zero();
-    if (c0 != std::string::npos &&
-        std::sscanf(tail.c_str() + at,
-                    "B-mode: %llu image pairs received (%*u IMAGEs, dots extracted), %zu used",
-                    &received, &used) == 2 &&
-        std::sscanf(tail.c_str() + c0, "correction (%lf, %lf, %lf)", &corr.x(), &corr.y(),
-                    &corr.z()) == 3) {
-      res.bmode_images = static_cast<std::size_t>(received);
-      res.bmode_used = used;
-      res.bmode_correction_mm = corr;
-    } else {
-      out.notes.push_back("following: no B-mode summary from track follow");
-    }
+    res.bmode_images = static_cast<std::size_t>(fs.bmode_pairs);
+    res.bmode_used = fs.bmode_used;
+    res.bmode_correction_mm = fs.bmode_correction_mm;
+    res.bmode_dots_per_pair = fs.bmode_dots_per_pair;
   }
   return out;
 }

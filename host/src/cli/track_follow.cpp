@@ -1,6 +1,5 @@
 #include "cli/track_follow.hpp"
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,6 +22,7 @@
 #include "cli/latest_slot.hpp"
 #include "cli/session_client.hpp"
 #include "cli/session_startup.hpp"
+#include "cli/track_follow_summary.hpp"
 #include "igtl/client.hpp"
 #include "igtl/messages.hpp"
 #include "igtl/server.hpp"
@@ -103,52 +103,6 @@ const char* phase_name(world::EptFollower::Phase p) {
 }
 
 }  // namespace
-
-CLI::App* add_track_follow_command(CLI::App& track, TrackFollowOptions& opt) {
-  auto* c = track.add_subcommand(
-      "follow",
-      "probe following: a freehand probe's marker pose in over OpenIGTLink, GOALs out through "
-      "the report's T_GOAL chain (position only on the 5-DOF arm)");
-  c->add_option("--igtl", opt.igtl, "OpenIGTLink server to connect to (HOST:PORT)");
-  c->add_option("--igtl-listen", opt.igtl_listen, "be the OpenIGTLink server on this port")
-      ->check(CLI::Range(0, 65535));
-  c->add_option("--controller", opt.controller, "the controller's UDP address HOST:PORT");
-  c->add_option("--key", opt.key, "pre-shared key file")->required();
-  c->add_option("--calibration", opt.calibration,
-                "frame-graph YAML: Tracker→EndEffector, FreehandProbe→FreehandMarker, "
-                "RobotProbeGoal→FreehandProbe, RobotProbe→Tracker")
-      ->required();
-  c->add_option("--board", opt.board, "the controller's board file (default: the 5-DOF arm)");
-  c->add_option("--device", opt.device, "the marker's TRANSFORM / POSITION device name");
-  c->add_option("--max-age-ms", opt.max_age_ms, "a marker pose older than this is not seen")
-      ->check(CLI::Range(1.0, 5000.0));
-  c->add_option("--speed", opt.speed_mm_s, "GOAL speed limit [mm/s] (0: the board's)")
-      ->check(CLI::NonNegativeNumber);
-  c->add_option("--alpha", opt.alpha, "α of the goal filter (1: no filter)")
-      ->check(CLI::Range(0.01, 1.0));
-  c->add_option("--beta", opt.beta, "β of the goal filter")->check(CLI::Range(0.0, 1.0));
-  c->add_option("--lead", opt.lead_s, "the goal leads the filtered motion by this [s]")
-      ->check(CLI::Range(0.0, 1.0));
-  c->add_option("--duration", opt.duration_s, "seconds (0: until interrupted)")
-      ->check(CLI::NonNegativeNumber);
-  c->add_option("--log", opt.log, "CSV per tracker frame");
-  c->add_flag("--no-start", opt.no_start, "the robot is ready: skip start-up, home, view pose");
-  c->add_flag("--keep-enabled", opt.keep_enabled, "at the end stop and hold, do not shut down");
-  c->add_flag("--quiet", opt.quiet, "print only errors and the summary");
-  c->add_flag("--ept", opt.ept,
-              "EPT: when the freehand probe is still for 1 s, scan across its beam and correct "
-              "the goals by the energy peak");
-  c->add_option("--ept-device", opt.ept_device, "EPT: the energy's SENSOR device name");
-  c->add_flag("--bmode", opt.bmode,
-              "B-mode alignment: correct the goals by the two probes' image dots (POINT "
-              "RobotBmode, FreehandBmode)");
-  c->add_option("--ept-range", opt.ept_range_mm, "EPT: scan ± this [mm]")
-      ->check(CLI::Range(0.5, 10.0));
-  c->add_option("--ept-step", opt.ept_step_mm, "EPT: step [mm]")->check(CLI::Range(0.1, 5.0));
-  c->add_option("--ept-dwell", opt.ept_dwell_s, "EPT: time per step [s]")
-      ->check(CLI::Range(0.05, 5.0));
-  return c;
-}
 
 int run_track_follow(const TrackFollowOptions& opt) {
   // Options and files first: nothing starts until they are good.
@@ -510,53 +464,47 @@ int run_track_follow(const TrackFollowOptions& opt) {
   s.command(CommandCode::kStop);
   if (!opt.keep_enabled) s.command(CommandCode::kShutdown);
   const igtl::Counters& c = server ? server->counters() : client->counters();
-  const std::uint64_t bad_messages = c.malformed + c.unsupported;
-  std::printf(
-      "track follow: %llu goals from marker frames, %llu target-invalid (marker lost %llu "
-      "times), %llu frames dropped before use, %llu from other devices; OpenIGTLink: %llu "
-      "unknown, %llu malformed or unsupported, %llu disconnects\n",
-      static_cast<unsigned long long>(goals), static_cast<unsigned long long>(invalid_goals),
-      static_cast<unsigned long long>(lost_events),
-      static_cast<unsigned long long>(frames.dropped()),
-      static_cast<unsigned long long>(other_devices.load()),
-      static_cast<unsigned long long>(c.unknown), static_cast<unsigned long long>(bad_messages),
-      static_cast<unsigned long long>(c.disconnects));
-  std::printf("latency tracker frame → GOAL sent: median %.1f ms, p95 %.1f ms\n",
-              percentile(latency_ms, 50), percentile(latency_ms, 95));
-  std::size_t raised = 0;
-  for (const protocol::FaultEvent& ev : s.faults) raised += ev.raised ? 1 : 0;
+  FollowSummary sum;
+  sum.goals = goals;
+  sum.target_invalid = invalid_goals;
+  sum.marker_lost = lost_events;
+  sum.frames_dropped = frames.dropped();
+  sum.other_devices = other_devices.load();
+  sum.igtl_unknown = c.unknown;
+  sum.igtl_bad = c.malformed + c.unsupported;
+  sum.igtl_disconnects = c.disconnects;
+  sum.latency_median_ms = percentile(latency_ms, 50);
+  sum.latency_p95_ms = percentile(latency_ms, 95);
+  sum.refusals = s.nacks;
+  if (s.last_nack) sum.last_refusal = protocol::explain(s.last_nack->reason);
+  for (const protocol::FaultEvent& ev : s.faults) sum.faults_raised += ev.raised ? 1 : 0;
   const protocol::LoopStats& loop = s.state.loop;
-  std::printf(
-      "controller: %llu refusals%s%s, %zu faults raised; loop period p50 %.1f us, p99 %.1f us, "
-      "max %.1f us, %u overruns in %llu cycles\n",
-      static_cast<unsigned long long>(s.nacks), s.last_nack ? ", the last: " : "",
-      s.last_nack ? protocol::explain(s.last_nack->reason) : "", raised,
-      static_cast<double>(loop.period_p50_ns) / 1e3, static_cast<double>(loop.period_p99_ns) / 1e3,
-      static_cast<double>(loop.period_max_ns) / 1e3, loop.overruns,
-      static_cast<unsigned long long>(loop.cycles));
-  if (opt.ept) {
-    const Eigen::Vector3d corr = ept.result().correction_mm;
-    std::printf(
-        "EPT: %s; %zu scan(s) started, %zu abandoned; %llu readings used, %llu dropped before "
-        "use",
-        phase_name(ept.phase()), ept.scans_started(), ept.scans_abandoned(),
-        static_cast<unsigned long long>(ept.readings()),
-        static_cast<unsigned long long>(energy.dropped()));
-    if (ept.phase() == world::EptFollower::Phase::kDone) {
-      std::printf("; correction (%.2f, %.2f, %.2f) mm", corr.x(), corr.y(), corr.z());
-    }
-    std::printf("\n");
+  sum.loop_p50_us = static_cast<double>(loop.period_p50_ns) / 1e3;
+  sum.loop_p99_us = static_cast<double>(loop.period_p99_ns) / 1e3;
+  sum.loop_max_us = static_cast<double>(loop.period_max_ns) / 1e3;
+  sum.overruns = loop.overruns;
+  sum.cycles = loop.cycles;
+  sum.ept = opt.ept;
+  sum.ept_phase = phase_name(ept.phase());
+  sum.ept_scans = ept.scans_started();
+  sum.ept_abandoned = ept.scans_abandoned();
+  sum.ept_readings = ept.readings();
+  sum.ept_dropped = energy.dropped();
+  if (ept.phase() == world::EptFollower::Phase::kDone) {
+    sum.ept_correction_mm = ept.result().correction_mm;
   }
-  if (opt.bmode) {
-    const Eigen::Vector3d& bc = aligner.correction();
-    std::printf(
-        "B-mode: %llu image pairs received (%llu IMAGEs, dots extracted), %zu used (%.1f dots "
-        "matched per pair), %llu dropped before use; correction (%.2f, %.2f, %.2f) mm in the goal "
-        "frame\n",
-        static_cast<unsigned long long>(pairs_in),
-        static_cast<unsigned long long>(images_in.load()), aligner.used(),
-        aligner.used() > 0 ? dots_used / static_cast<double>(aligner.used()) : 0.0,
-        static_cast<unsigned long long>(dot_pairs.dropped()), bc.x(), bc.y(), bc.z());
+  sum.bmode = opt.bmode;
+  sum.bmode_pairs = pairs_in;
+  sum.bmode_images = images_in.load();
+  sum.bmode_used = aligner.used();
+  sum.bmode_dots_per_pair =
+      aligner.used() > 0 ? dots_used / static_cast<double>(aligner.used()) : 0.0;
+  sum.bmode_dropped = dot_pairs.dropped();
+  sum.bmode_correction_mm = aligner.correction();
+  print_follow_summary(sum);
+  if (!opt.summary.empty() && !write_follow_summary(opt.summary, sum, error)) {
+    std::fprintf(stderr, "sonoservo track follow: %s\n", error.c_str());
+    return 1;
   }
   return g_stop.load() ? 1 : (goals > 0 ? 0 : 1);
 }

@@ -39,6 +39,7 @@ struct TrackFollowOptions {
   double lead_s = 0.15;       ///< the goal leads the filtered motion by this (the path lag) [s]
   double duration_s = 0.0;    ///< 0: until interrupted
   std::string log;            ///< CSV per tracker frame
+  std::string summary;        ///< the end-of-run summary as YAML (track_follow_summary.hpp)
   bool no_start = false;      ///< skip startup, home and workspace view
   bool keep_enabled = false;  ///< at the end: stop and hold instead of shutting down
   bool quiet = false;
