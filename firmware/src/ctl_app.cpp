@@ -93,6 +93,20 @@ int run_controller(const CtlOptions& opt) {
   lcfg.bus.modbus = opt.modbus;
   // Below the loop, so the loop always preempts it; not real-time when the loop is not.
   lcfg.bus.io_priority = opt.io_priority >= 0 ? opt.io_priority : std::max(opt.rt_priority - 1, 0);
+  if (opt.rt_priority > 0 && lcfg.bus.io_priority >= opt.rt_priority) {
+    std::fprintf(stderr,
+                 "sonoservo-ctl: --io-priority %d must be below --rt-priority %d: the bus I/O "
+                 "thread must never delay the loop\n",
+                 lcfg.bus.io_priority, opt.rt_priority);
+    return 2;
+  }
+  if (opt.rt_priority == 0 && lcfg.bus.io_priority > 0) {
+    std::fprintf(stderr,
+                 "sonoservo-ctl: --io-priority %d without --rt-priority: the bus I/O thread "
+                 "would preempt the loop\n",
+                 lcfg.bus.io_priority);
+    return 2;
+  }
   CtlLoop loop(key, board, lcfg);
   if (!loop.ok()) {
     std::fprintf(stderr, "sonoservo-ctl: %s\n", loop.error().c_str());
@@ -170,7 +184,8 @@ int run_controller(const CtlOptions& opt) {
   rtreq.cpu = opt.cpu;
   const RtReport rt = apply_rt(rtreq);
   for (const auto& w : rt.warnings) std::fprintf(stderr, "sonoservo-ctl: warning: %s\n", w.c_str());
-  if (opt.require_rt && !rt.complete(rtreq)) {
+  // A bus I/O thread that could not be made real-time counts too (its warning was printed).
+  if (opt.require_rt && (!rt.complete(rtreq) || loop.bus_io_priority_refused())) {
     std::fprintf(stderr, "sonoservo-ctl: --require-rt given and real-time set-up is incomplete\n");
     return 3;
   }
@@ -214,10 +229,13 @@ int run_controller(const CtlOptions& opt) {
     const auto l = loop.stats().snapshot();
     const std::uint64_t malformed = c.rx_malformed();
     std::fprintf(stderr,
-                 "sonoservo-ctl: stopped after %llu cycles, %u overruns; rx %llu accepted, %llu "
+                 "sonoservo-ctl: stopped after %llu cycles, %u overruns, %llu late cycles whose "
+                 "motion step was bounded (%.1f ms of motion time lost); rx %llu accepted, %llu "
                  "bad mac, %llu replay, %llu no-session, %llu malformed; kernel dropped %llu on "
                  "the listen socket, %llu on the session socket\n",
                  static_cast<unsigned long long>(l.cycles), l.overruns,
+                 static_cast<unsigned long long>(loop.controller().late_steps()),
+                 static_cast<double>(loop.controller().late_time_ns()) * 1e-6,
                  static_cast<unsigned long long>(c.rx_accepted),
                  static_cast<unsigned long long>(c.rx_bad_mac),
                  static_cast<unsigned long long>(c.rx_replay),

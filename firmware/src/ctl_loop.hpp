@@ -63,6 +63,8 @@ class CtlLoop {
   /// "simulated joints", "CANopen on slcan:… (3 drives)", …
   [[nodiscard]] const std::string& bus_description() const { return bus_stack_.description(); }
   [[nodiscard]] const std::string& bus_warnings() const { return bus_stack_.warnings(); }
+  /// The bus's I/O thread was given a priority it could not get (see bus_warnings()).
+  [[nodiscard]] bool bus_io_priority_refused() const { return bus_stack_.io_priority_refused(); }
   [[nodiscard]] std::string bus_summary() const { return bus_stack_.summary(); }
   /// After the last cycle: drives off and left safe (BusStack::shutdown).
   void shutdown_bus() { bus_stack_.shutdown(board_.period_ns); }

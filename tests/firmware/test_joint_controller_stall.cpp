@@ -96,8 +96,29 @@ TEST(LoopStall, TorqueDrivesOnRealBusesTakeTheWholeGap) {
   r.follow();
   ASSERT_TRUE(r.goal(r.ctl->tip_mm() + Eigen::Vector3d(10.0, 5.0, -8.0)).ok());
   r.cycles(100);
+  const JointVector q_prev = r.ctl->q_reference();
+  r.cycle();
+  const double per_cycle = (r.ctl->q_reference() - q_prev).head(r.board.n_joints).norm();
+  ASSERT_GT(per_cycle, 0.0);
+  const JointVector q0 = r.ctl->q_reference();
   late_cycle(r, 10 * kMs, 10 * kMs);
   EXPECT_EQ(r.ctl->late_steps(), 0U);
+  EXPECT_EQ(r.ctl->faults(), 0U);
+  // The setpoint went on by about the gap's ten cycles (the path is still accelerating), not by
+  // the bound's two.
+  const double step = (r.ctl->q_reference() - q0).head(r.board.n_joints).norm();
+  EXPECT_GT(step, 6.0 * per_cycle);
+  EXPECT_LT(step, 16.0 * per_cycle);
+}
+
+TEST(LoopStall, ABoardWithAVelocityDriveIsNotBounded) {
+  // A velocity drive keeps its last velocity through a stall: only all-position boards hold.
+  Rig r("sim3", [](Board& b) { b.joints[1].drive_mode = DriveMode::kVelocity; });
+  late_cycle(r, kStall, kStall);
+  EXPECT_EQ(r.ctl->late_steps(), 0U);
+  Rig p("sim3");
+  late_cycle(p, kStall, kStall);
+  EXPECT_EQ(p.ctl->late_steps(), 1U);
 }
 
 TEST(LoopStall, SimulatedTorqueDrivesStretchTimeWithThePlant) {

@@ -35,9 +35,10 @@ run_bus() {  # name, sim args..., --, ctl args...
   shift
   rm -f "$dir/ready"
   # SCHED_FIFO (as root; a warning otherwise): the drives stand in for hardware that a busy
-  # computer cannot delay, as the controller's loop and its bus I/O thread are real-time too.
+  # computer cannot delay, as the controller's loop (10) and its bus I/O thread (9) are
+  # real-time too; below the loop, so they never delay it on a shared core.
   "$host" sim drives --board "$boards/sim3.yaml" --ready-file "$dir/ready" --quiet \
-    --rt-priority 10 "${sim_args[@]}" >"$dir/$name-sim.log" 2>&1 &
+    --rt-priority 9 "${sim_args[@]}" >"$dir/$name-sim.log" 2>&1 &
   sim_pid=$!
   if ! wait_ready "$dir/ready"; then
     bad "$name: sim drives did not become ready: $(cat "$dir/$name-sim.log")"

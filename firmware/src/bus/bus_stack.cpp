@@ -130,6 +130,10 @@ bool BusStack::build(const Board& board, const JointVector& q0, const BusOptions
   return true;
 }
 
+bool BusStack::io_priority_refused() const {
+  return modbus_ != nullptr && modbus_->io_priority_refused();
+}
+
 void BusStack::shutdown(std::int64_t period_ns, int cycles) {
   if (!bus_ || sim_ != nullptr) return;
   bus_->disable();

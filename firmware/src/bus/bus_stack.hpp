@@ -53,6 +53,8 @@ class BusStack {
   /// What the bus's start-up found worth saying (one per line; CANopen: bus load, device
   /// type), empty when nothing.
   [[nodiscard]] const std::string& warnings() const { return warnings_; }
+  /// The bus's I/O thread (Modbus) was given a SCHED_FIFO priority it could not get.
+  [[nodiscard]] bool io_priority_refused() const;
   /// One line of the bus's counters for the exit summary ("" for simulated joints): CAN frames
   /// sent and received, dropped, malformed, error frames, bus-off; Modbus rounds, timeouts,
   /// exceptions, reconnections and round times. Not for the loop (allocates).

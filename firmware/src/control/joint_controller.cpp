@@ -321,7 +321,9 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
   const bool powered = mode_ != Mode::kOff && mode_ != Mode::kFault && mode_ != Mode::kEnabling;
   // After a stall of the loop, position drives stood at the last setpoint: the motion goes on
   // from it by a bounded step. Torque drives kept the last effort and moved: the whole gap.
-  const auto dt_ns = static_cast<std::int64_t>(dt_s * 1e9);
+  // dt_s > 0 here; beyond ~292 years it no longer fits in ns (and needs no precision).
+  const std::int64_t dt_ns =
+      dt_s < 9e9 ? std::llround(dt_s * 1e9) : std::int64_t{9'000'000'000'000'000'000};
   const std::int64_t step_ns = hold_on_stall_ ? bounded_step_ns(dt_ns, board_.period_ns) : dt_ns;
   if (step_ns < dt_ns) {
     ++late_steps_;

@@ -71,9 +71,11 @@ class JointController {
   /// kMaxIkMisses − 1 cycles in a row are dead-reckoned.
   static constexpr int kMaxIkMisses = 3;
   /// A cycle later than this many periods after the previous one (the loop stalled) advances
-  /// the motion by only this many periods when the drives hold their last setpoint meanwhile
-  /// (any position drive on the board): the motion resumes where the drives stopped instead of
-  /// jumping its setpoint ahead by the whole gap. Watchdogs still run on real time.
+  /// the motion by only this many periods when the drives held their last setpoint meanwhile
+  /// (every drive of the board a position drive): the motion resumes where the drives stopped
+  /// instead of jumping its setpoint ahead by the whole gap. Velocity and torque drives kept
+  /// moving on the last command: there the motion takes the whole gap. Watchdogs still run on
+  /// real time.
   static constexpr std::int64_t kMaxStepPeriods = 2;
 
   /// The step of a cycle dt_ns long on a board of period period_ns: dt_ns, at most
@@ -177,7 +179,7 @@ class JointController {
   bool homed_ = false;
   bool bus_homing_ = false;     ///< the drives are homing themselves (CiA 402 homing mode)
   int ik_misses_ = 0;           ///< in-loop IK cycles in a row without convergence
-  bool hold_on_stall_ = false;  ///< some drive holds its setpoint when the loop stalls
+  bool hold_on_stall_ = false;  ///< every drive holds its setpoint when the loop stalls
   std::uint64_t late_steps_ = 0;
   std::int64_t late_time_ns_ = 0;
 };

@@ -31,9 +31,12 @@ JointController::JointController(const Board& board, const Kinematics& kin, Join
       path_(board.path, board.path_law),
       n_(board.n_joints),
       port_(board.port) {
+  hold_on_stall_ = n_ > 0;
   for (std::size_t i = 0; i < n_; ++i) {
     joint_path_[i] = JerkLimitedPath(joint_limits(board.joints[i]));
-    hold_on_stall_ = hold_on_stall_ || board.joints[i].drive_mode != DriveMode::kTorque;
+    // Position drives stand at the last setpoint when the loop stalls; velocity and torque
+    // drives keep moving on the last command.
+    hold_on_stall_ = hold_on_stall_ && board.joints[i].drive_mode == DriveMode::kPosition;
   }
   bus_.read(std::span(feedback_.data(), n_));
   for (std::size_t i = 0; i < n_; ++i) {

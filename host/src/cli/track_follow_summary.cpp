@@ -108,7 +108,7 @@ void print_follow_summary(const FollowSummary& s) {
 
 bool write_follow_summary(const std::string& path, const FollowSummary& s, std::string& error) {
   YAML::Emitter e;
-  e.SetDoublePrecision(6);
+  e.SetDoublePrecision(12);
   e << YAML::BeginMap;
   e << YAML::Key << "goals" << YAML::Value << s.goals;
   e << YAML::Key << "target_invalid" << YAML::Value << s.target_invalid;

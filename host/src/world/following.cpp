@@ -232,15 +232,17 @@ FollowingResult run_following(const fw::Board& board, const FollowingOptions& op
         g.target_valid = false;
         filter.reset();
         ref.valid = false;
-        if (opt.ept && scanning()) {
+        if (opt.ept) {  // as track follow: the still window starts over too
+          if (scanning()) scan_end_s = t;
           ept.on_lost(t);
-          scan_end_s = t;
         }
       }
       for (int i = 0; i < 3; ++i)
         g.position_mm[static_cast<std::size_t>(i)] = static_cast<float>(goal[i]);
       pending.push_back({now + latency_ns, g});
     }
+    if (ept.scans_abandoned() > res.ept_failures.size())
+      res.ept_failures.push_back(ept.last_failure());
     const bool occluded_now = t >= opt.occlude_from_s && t < opt.occlude_to_s;
     if (occluded_now && t >= opt.occlude_from_s + 0.5) {
       if (!occl_marked) {

@@ -49,8 +49,9 @@ struct FollowingResult {
   bool ept_ok = false;
   std::string ept_error;                                        ///< why the scan failed
   Eigen::Vector3d ept_correction_mm = Eigen::Vector3d::Zero();  ///< robot base frame
-  double ept_duration_s = 0.0;  ///< the technician held the probe still this long [s]
-  std::size_t ept_scans = 0;    ///< scans the follower started (it saw the hold)
+  double ept_duration_s = 0.0;            ///< the technician held the probe still this long [s]
+  std::size_t ept_scans = 0;              ///< scans the follower started (it saw the hold)
+  std::vector<std::string> ept_failures;  ///< why each abandoned scan was abandoned, in order
   // B-mode alignment (FollowingOptions::bmode).
   std::size_t bmode_images = 0;      ///< image pairs taken while the aligner could run
   std::size_t bmode_used = 0;        ///< of them, those that updated the correction

@@ -16,7 +16,6 @@
 namespace sonoservo::fw::modbus_test {
 namespace {
 
-
 constexpr double kTol = 0.15;  ///< [mm] position tolerance (see the ramp test)
 
 TEST(ModbusBus, InitReadsTheDrivesAndReportsNoFault) {
@@ -170,7 +169,7 @@ std::vector<int> fifo_priorities() {
 }
 
 TEST(ModbusBus, WorkerRunsAtTheIoPriorityOrSaysWhyNot) {
-  ASSERT_TRUE(fifo_priorities().empty()) << "the test process is already real-time";
+  if (!fifo_priorities().empty()) GTEST_SKIP() << "the test process is already real-time";
   RigOptions o;
   o.io_priority = 3;
   {

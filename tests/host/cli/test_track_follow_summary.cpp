@@ -36,7 +36,7 @@ FollowSummary example() {
   s.faults_raised = 1;
   s.loop_p50_us = 1000.0;
   s.loop_p99_us = 1073.5;
-  s.loop_max_us = 4662.75;
+  s.loop_max_us = 4662.751234;  // more digits than 6 significant ones
   s.overruns = 15;
   s.cycles = 9054;
   s.ept = true;
@@ -76,7 +76,7 @@ TEST(FollowSummary, RoundTripsEveryField) {
   EXPECT_EQ(b.refusals, a.refusals);
   EXPECT_EQ(b.last_refusal, a.last_refusal);
   EXPECT_EQ(b.faults_raised, a.faults_raised);
-  EXPECT_DOUBLE_EQ(b.loop_max_us, a.loop_max_us);
+  EXPECT_NEAR(b.loop_max_us, a.loop_max_us, 1e-6);
   EXPECT_EQ(b.overruns, a.overruns);
   EXPECT_EQ(b.cycles, a.cycles);
   EXPECT_TRUE(b.ept_done());

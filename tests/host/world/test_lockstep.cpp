@@ -188,12 +188,14 @@ TEST(Following, EptScanInterruptedByAnOcclusionIsAbandoned) {
   ASSERT_TRUE(r.error.empty()) << r.error;
   std::printf("scans %zu, ok %d (%s), moved %.3f mm while occluded, rms %.3f mm\n", r.ept_scans,
               r.ept_ok ? 1 : 0, r.ept_error.c_str(), r.moved_while_occluded_mm, r.rms_mm);
-  EXPECT_GE(r.ept_scans, 1U);
+  ASSERT_GE(r.ept_failures.size(), 1U);
+  EXPECT_NE(r.ept_failures[0].find("marker"), std::string::npos) << r.ept_failures[0];
+  for (const std::string& f : r.ept_failures) std::printf("abandoned: %s\n", f.c_str());
   if (r.ept_ok) {
-    EXPECT_GE(r.ept_scans, 2U);  // a correction only from a later, whole scan
+    EXPECT_EQ(r.ept_scans, r.ept_failures.size() + 1);  // from a later, whole scan
   } else {
     EXPECT_FALSE(r.ept_error.empty());
-    EXPECT_TRUE(r.ept_correction_mm.isZero());
+    EXPECT_EQ(r.ept_scans, r.ept_failures.size());
   }
   EXPECT_LT(r.moved_while_occluded_mm, 0.1);
   EXPECT_EQ(r.goals_refused, 0U);

@@ -85,6 +85,7 @@ bool ModbusBus::init(std::string& error) {
   // Set from here, not by the worker, so that a refusal can be reported. Until then the worker
   // runs with the creating thread's policy, for the few microseconds this takes.
   warning_.clear();
+  io_refused_ = false;
   sched_param sp{};
   int policy = SCHED_OTHER;
   if (io_priority_ > 0) {
@@ -93,11 +94,17 @@ bool ModbusBus::init(std::string& error) {
   }
   const int rc = pthread_setschedparam(worker_.native_handle(), policy, &sp);
   if (rc != 0) {
-    warning_ = "modbus: cannot run the I/O worker at SCHED_FIFO priority " +
-               std::to_string(io_priority_) + " (" + protocol_io::errno_text(rc) +
-               "); it runs SCHED_OTHER and may miss the drive heartbeat on a busy computer";
+    io_refused_ = io_priority_ > 0;
+    warning_ = "modbus: cannot run the I/O worker at " +
+               (io_priority_ > 0 ? "SCHED_FIFO priority " + std::to_string(io_priority_)
+                                 : std::string("SCHED_OTHER")) +
+               " (" + protocol_io::errno_text(rc) + ")";
     sp.sched_priority = 0;
-    pthread_setschedparam(worker_.native_handle(), SCHED_OTHER, &sp);
+    if (io_priority_ > 0 && pthread_setschedparam(worker_.native_handle(), SCHED_OTHER, &sp) == 0) {
+      warning_ += "; it runs SCHED_OTHER and may miss the drive heartbeat on a busy computer";
+    } else {
+      warning_ += "; it keeps the policy of the thread that started it";
+    }
   }
   return true;
 }

@@ -121,6 +121,8 @@ class ModbusBus final : public JointBus {
   [[nodiscard]] modbus::ModbusCounters counters() const;
   /// What init() could not set up but runs without (the worker's priority), "" when none.
   [[nodiscard]] const std::string& warning() const { return warning_; }
+  /// init() could not give the worker its SCHED_FIFO priority.
+  [[nodiscard]] bool io_priority_refused() const { return io_refused_; }
   /// Age of joint i's feedback at the last begin_cycle [ns].
   [[nodiscard]] std::int64_t feedback_age_ns(std::size_t i) const;
   /// Raw status block of joint i as of the last begin_cycle (diagnostics, tests).
@@ -137,6 +139,7 @@ class ModbusBus final : public JointBus {
 
   Board board_;
   int io_priority_;
+  bool io_refused_ = false;
   std::string warning_;
   std::size_t n_;
   std::int64_t round_period_ns_;
