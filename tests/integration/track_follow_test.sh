@@ -76,7 +76,56 @@ else
   bad "sim world --scene following did not start: $(cat "$dir/world.out")"
 fi
 
-# 2. Refusals.
+# 2. Goals outside the workspace: track follow is given the arm's board with the workspace cut
+# at x = 625 mm, through the figure of eight (x 589…640 mm). It must hold the robot there
+# (target invalid) rather than send goals the controller would refuse: none refused, the robot
+# stays in the cut box, and it follows again when the goal is back inside.
+sed 's/^  max_mm: \[650, 200, 470\]$/  max_mm: [625, 200, 470]/' "$here/../../boards/arm5.yaml" \
+  >"$dir/arm5_cut.yaml"
+grep -q 'max_mm: \[625, 200, 470\]' "$dir/arm5_cut.yaml" || bad "arm5.yaml: no workspace line to cut"
+rm -f "$dir/ctl.port" "$dir/igtl.port"
+"$host" sim world --scene following --ctl "$ctl" --key "$dir/k.key" \
+  --ctl-port-file "$dir/ctl.port" --igtl-port 0 --igtl-port-file "$dir/igtl.port" \
+  --calibration-out "$dir/cal.yaml" --truth-log "$dir/truth_cut.csv" --duration 40 \
+  >"$dir/world_cut.out" 2>&1 &
+world_pid=$!
+for _ in $(seq 100); do
+  [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ] && break
+  sleep 0.1
+done
+if [ -s "$dir/ctl.port" ] && [ -s "$dir/igtl.port" ]; then
+  out=$(timeout 40 "$host" track follow --key "$dir/k.key" --board "$dir/arm5_cut.yaml" \
+    --controller "127.0.0.1:$(cat "$dir/ctl.port")" --igtl "127.0.0.1:$(cat "$dir/igtl.port")" \
+    --calibration "$dir/cal.yaml" --duration 16 --summary "$dir/cut.yaml" --quiet 2>&1)
+  rc=$?
+  kill "$world_pid" 2>/dev/null
+  wait "$world_pid" 2>/dev/null
+  world_pid=
+  outside=$(grep -o '^outside_workspace: [0-9]*' "$dir/cut.yaml" 2>/dev/null | awk '{print $2}')
+  refusals=$(awk '/^controller:/ {c = 1} c && /^  refusals:/ {print $2; exit}' "$dir/cut.yaml" 2>/dev/null)
+  if [ "$rc" = 0 ] && [ "${outside:-0}" -gt 0 ] && [ "${refusals:-1}" = 0 ] &&
+    grep -q "outside the board's workspace" <<<"$out"; then
+    ok "goals outside the workspace held, none refused ($outside held goals)"
+  else bad "outside the workspace (exit $rc, held ${outside:-?}, refusals ${refusals:-?}): $out"; fi
+  # The robot's tool point (actual_x, column 7) never past the cut, beyond 1 mm of path lag.
+  max_x=$(awk -F, 'NR > 1 && $3 == 1 {if ($7 > m) m = $7} END {printf "%.2f", m}' "$dir/truth_cut.csv")
+  if awk -v m="$max_x" 'BEGIN {exit !(m > 600 && m < 626)}'; then
+    ok "the robot stayed within the cut workspace (x at most $max_x mm)"
+  else bad "robot x reached $max_x mm with the workspace cut at 625 mm"; fi
+  # Following again where the goal is inside: the error where the desired x is below 615 mm,
+  # 5 s into the scan (past the first hold), 1 s of catching up aside.
+  rms_in=$(awk -F, 'NR > 1 && $3 == 1 && $2 > 5 {
+      if ($4 >= 625) last_out = $2
+      else if ($4 < 615 && $2 > last_out + 1.0) {s += $10 * $10; n++}
+    } END {if (n > 0) printf "%.2f", sqrt(s / n); else print "none"}' "$dir/truth_cut.csv")
+  if [ "$rms_in" != none ] && awk -v r="$rms_in" 'BEGIN {exit !(r < 2.0)}'; then
+    ok "following resumed inside the cut workspace (RMS $rms_in mm where x < 615 mm)"
+  else bad "no following inside the cut workspace (RMS $rms_in mm)"; fi
+else
+  bad "sim world --scene following did not start (cut workspace): $(cat "$dir/world_cut.out")"
+fi
+
+# 3. Refusals.
 expect_exit_with "EPT step over its range" 2 "ept-step" "$host" track follow --key "$dir/k.key" \
   --calibration "$dir/cal.yaml" --ept --ept-range 1 --ept-step 2
 expect_exit_with "bad --igtl" 2 "HOST:PORT" "$host" track follow --key "$dir/k.key" \

@@ -233,13 +233,24 @@ int run_sim_world_following(const SimWorldOptions& opt) {
       const bool seen = world::FollowingScene::in_view(T_T_M) && !occluded;
       if (!seen) last_unseen_t = t;
       if (now >= next_frame) {
-        next_frame += frame_period;
-        if (next_frame < now) next_frame = now + frame_period;
+        // A tracker acquires on its own grid, however late this loop runs: the frame is posed
+        // and stamped at its acquisition time, and the frames this loop missed are skipped.
+        // (Stamping at the send time instead gave frames a millisecond apart after a stall.)
+        const auto late = now - next_frame;
+        while (next_frame <= now) next_frame += frame_period;
         ++frames;
+        const double t_acq =
+            scan_t0 ? std::max(0.0, t - std::chrono::duration<double>(late).count()) : 0.0;
+        const Iso T_T_M_acq = scene.marker_in_tracker(T_B_E, pattern_clock(t_acq));
+        const bool seen_acq = world::FollowingScene::in_view(T_T_M_acq) &&
+                              !(scan_t0 && t_acq >= fo.occlude_from_s && t_acq < fo.occlude_to_s);
         Iso measured;
-        if (seen && world::measure_marker(scene, T_T_M, fo.tracker_point_rms_mm, rng, measured) &&
+        if (seen_acq &&
+            world::measure_marker(scene, T_T_M_acq, fo.tracker_point_rms_mm, rng, measured) &&
             server.clients() > 0) {
-          if (server.send_transform("ProbeToTracker", measured, wall_clock_ns()) > 0) ++sent;
+          const std::int64_t stamp =
+              wall_clock_ns() - std::chrono::duration_cast<std::chrono::nanoseconds>(late).count();
+          if (server.send_transform("ProbeToTracker", measured, stamp) > 0) ++sent;
         }
       }
       if (scan_t0) {

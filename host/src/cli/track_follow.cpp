@@ -28,6 +28,7 @@
 #include "igtl/server.hpp"
 #include "kinematics/factory.hpp"
 #include "link/host_link.hpp"
+#include "safety/workspace.hpp"
 #include "sonoservo/protocol/describe.hpp"
 #include "sonoservo/protocol/mac.hpp"
 #include "sonoservo/protocol_io/keyfile.hpp"
@@ -299,6 +300,8 @@ int run_track_follow(const TrackFollowOptions& opt) {
   std::uint64_t goals = 0;
   std::uint64_t invalid_goals = 0;
   std::uint64_t lost_events = 0;
+  std::uint64_t outside_goals = 0;  // goals outside the workspace, sent as target invalid
+  bool was_outside = false;
   bool seen = false;
   Eigen::Vector3d last_sent = Eigen::Vector3d::Zero();  // the last valid goal
   bool have_sent = false;
@@ -389,12 +392,29 @@ int run_track_follow(const TrackFollowOptions& opt) {
       // The marker seen again far from where the robot held: approach in steps the
       // controller's goal-step limit accepts (it refuses larger jumps between goals).
       if (have_sent) g = world::limit_step(last_sent, g, 0.8 * board.safety.goal_step_max_mm);
-      last_sent = g;
-      have_sent = true;
+      // A goal outside the board's workspace would be refused and latch the workspace fault: the
+      // robot would hold until an operator reset it. The follower holds it instead (target
+      // invalid, at the robot's tip) until the goal comes back inside.
+      const bool inside = fw::contains(board.workspace, g);
+      if (!inside) {
+        if (outside_goals++ == 0 || !was_outside) {
+          std::printf(
+              "track follow: goal (%.1f, %.1f, %.1f) mm is outside the board's workspace: "
+              "the robot holds until it is back inside\n",
+              g.x(), g.y(), g.z());
+        }
+        g = Eigen::Vector3d(s.state.tip_position_mm[0], s.state.tip_position_mm[1],
+                            s.state.tip_position_mm[2]);
+        ref.valid = false;
+      } else {
+        last_sent = g;
+        have_sent = true;
+      }
+      was_outside = !inside;
       seen = true;
       last_frame_ns = f.taken_mono_ns;
       s.goal({static_cast<float>(g.x()), static_cast<float>(g.y()), static_cast<float>(g.z())},
-             true, static_cast<float>(opt.speed_mm_s), f.taken_mono_ns);
+             inside, static_cast<float>(opt.speed_mm_s), f.taken_mono_ns);
       ++goals;
       latency_ms.push_back(static_cast<double>(session_now_ns() - f.taken_mono_ns) * 1e-6);
       {
@@ -468,6 +488,7 @@ int run_track_follow(const TrackFollowOptions& opt) {
   sum.goals = goals;
   sum.target_invalid = invalid_goals;
   sum.marker_lost = lost_events;
+  sum.outside_workspace = outside_goals;
   sum.frames_dropped = frames.dropped();
   sum.other_devices = other_devices.load();
   sum.igtl_unknown = c.unknown;

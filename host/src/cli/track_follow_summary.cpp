@@ -68,13 +68,15 @@ class Reader {
 
 void print_follow_summary(const FollowSummary& s) {
   std::printf(
-      "track follow: %llu goals from marker frames, %llu target-invalid (marker lost %llu "
-      "times), %llu frames dropped before use, %llu from other devices; OpenIGTLink: %llu "
+      "track follow: %llu goals from marker frames (%llu outside the workspace, held), %llu "
+      "target-invalid (marker lost %llu times), %llu frames dropped before use, %llu from other "
+      "devices; OpenIGTLink: %llu "
       "unknown, %llu malformed or unsupported, %llu disconnects\n",
-      static_cast<ull>(s.goals), static_cast<ull>(s.target_invalid),
-      static_cast<ull>(s.marker_lost), static_cast<ull>(s.frames_dropped),
-      static_cast<ull>(s.other_devices), static_cast<ull>(s.igtl_unknown),
-      static_cast<ull>(s.igtl_bad), static_cast<ull>(s.igtl_disconnects));
+      static_cast<ull>(s.goals), static_cast<ull>(s.outside_workspace),
+      static_cast<ull>(s.target_invalid), static_cast<ull>(s.marker_lost),
+      static_cast<ull>(s.frames_dropped), static_cast<ull>(s.other_devices),
+      static_cast<ull>(s.igtl_unknown), static_cast<ull>(s.igtl_bad),
+      static_cast<ull>(s.igtl_disconnects));
   std::printf("latency tracker frame → GOAL sent: median %.1f ms, p95 %.1f ms\n",
               s.latency_median_ms, s.latency_p95_ms);
   std::printf(
@@ -113,6 +115,7 @@ bool write_follow_summary(const std::string& path, const FollowSummary& s, std::
   e << YAML::Key << "goals" << YAML::Value << s.goals;
   e << YAML::Key << "target_invalid" << YAML::Value << s.target_invalid;
   e << YAML::Key << "marker_lost" << YAML::Value << s.marker_lost;
+  e << YAML::Key << "outside_workspace" << YAML::Value << s.outside_workspace;
   e << YAML::Key << "frames_dropped" << YAML::Value << s.frames_dropped;
   e << YAML::Key << "other_devices" << YAML::Value << s.other_devices;
   e << YAML::Key << "openigtlink" << YAML::Value << YAML::BeginMap;
@@ -191,6 +194,7 @@ bool read_follow_summary(const std::string& path, FollowSummary& s, std::string&
   bool ok = r.get(root, "", "goals", out.goals) &&
             r.get(root, "", "target_invalid", out.target_invalid) &&
             r.get(root, "", "marker_lost", out.marker_lost) &&
+            r.get(root, "", "outside_workspace", out.outside_workspace) &&
             r.get(root, "", "frames_dropped", out.frames_dropped) &&
             r.get(root, "", "other_devices", out.other_devices) &&
             r.get(igtl, "openigtlink.", "unknown", out.igtl_unknown) &&

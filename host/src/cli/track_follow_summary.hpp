@@ -12,11 +12,12 @@ namespace sonoservo::host {
 
 struct FollowSummary {
   // Goals and frames.
-  std::uint64_t goals = 0;           ///< GOALs from marker frames
-  std::uint64_t target_invalid = 0;  ///< target-invalid GOALs (marker not seen)
-  std::uint64_t marker_lost = 0;     ///< times the marker went from seen to not seen
-  std::uint64_t frames_dropped = 0;  ///< frames replaced before the control thread took them
-  std::uint64_t other_devices = 0;   ///< TRANSFORMs / POSITIONs of other devices
+  std::uint64_t goals = 0;              ///< GOALs from marker frames
+  std::uint64_t target_invalid = 0;     ///< target-invalid GOALs (marker not seen)
+  std::uint64_t marker_lost = 0;        ///< times the marker went from seen to not seen
+  std::uint64_t outside_workspace = 0;  ///< goals outside the workspace, sent as target invalid
+  std::uint64_t frames_dropped = 0;     ///< frames replaced before the control thread took them
+  std::uint64_t other_devices = 0;      ///< TRANSFORMs / POSITIONs of other devices
   // OpenIGTLink.
   std::uint64_t igtl_unknown = 0;
   std::uint64_t igtl_bad = 0;  ///< malformed or unsupported

@@ -1,5 +1,6 @@
 #include "world/probe_follow.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -71,7 +72,9 @@ Eigen::Vector3d GoalFilter::update(const Eigen::Vector3d& z, double dt_s) {
     const Eigen::Vector3d pred = x_ + v_ * dt_s;
     const Eigen::Vector3d r = z - pred;
     x_ = pred + a_ * r;
-    v_ += (b_ / dt_s) * r;
+    v_ += (b_ / std::max(dt_s, min_dt_)) * r;
+    const double speed = v_.norm();
+    if (speed > max_speed_) v_ *= max_speed_ / speed;
   }
   return x_ + v_ * lead_;
 }

@@ -96,9 +96,19 @@ Iso goal_pose(const Iso& T_B_E, const FollowChain& chain, const Iso& T_T_M);
 /// α-β (constant-velocity) filter on the goal position, leading it by the filtered velocity:
 /// the tracker's orientation noise reaches the goal through the marker-to-probe and phantom
 /// levers (about 185 mm here), and the robot lags a moving goal.
+///
+/// Irregular frames: the velocity gain β/dt assumes steady frames. Two frames a millisecond apart
+/// (a tracker thread that was late and caught up) would turn 1 mm of noise into 50 mm/s, and
+/// the lead would throw the goal centimetres ahead, out of the workspace. So the velocity update
+/// uses max(dt, min_dt_s), and the velocity is clamped to max_speed_mm_s: a hand-held probe moves
+/// slower than that, and the robot could not follow a faster goal anyway.
 class GoalFilter {
  public:
-  GoalFilter(double alpha, double beta, double lead_s) : a_(alpha), b_(beta), lead_(lead_s) {}
+  /// `min_dt_s` [s]: the shortest frame interval the velocity update trusts; `max_speed_mm_s`:
+  /// the largest velocity estimate kept [mm/s].
+  GoalFilter(double alpha, double beta, double lead_s, double min_dt_s = 0.02,
+             double max_speed_mm_s = 100.0)
+      : a_(alpha), b_(beta), lead_(lead_s), min_dt_(min_dt_s), max_speed_(max_speed_mm_s) {}
   /// One measurement `z` [mm], `dt_s` after the previous one; the led goal [mm].
   Eigen::Vector3d update(const Eigen::Vector3d& z, double dt_s);
   /// Forget the state (the marker was lost).
@@ -109,6 +119,8 @@ class GoalFilter {
   double a_;
   double b_;
   double lead_;
+  double min_dt_;
+  double max_speed_;
   bool primed_ = false;
   Eigen::Vector3d x_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_ = Eigen::Vector3d::Zero();

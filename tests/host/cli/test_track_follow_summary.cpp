@@ -24,6 +24,7 @@ FollowSummary example() {
   s.goals = 620;
   s.target_invalid = 58;
   s.marker_lost = 1;
+  s.outside_workspace = 9;
   s.frames_dropped = 3;
   s.other_devices = 2;
   s.igtl_unknown = 4;
@@ -66,6 +67,7 @@ TEST(FollowSummary, RoundTripsEveryField) {
   EXPECT_EQ(b.goals, a.goals);
   EXPECT_EQ(b.target_invalid, a.target_invalid);
   EXPECT_EQ(b.marker_lost, a.marker_lost);
+  EXPECT_EQ(b.outside_workspace, a.outside_workspace);
   EXPECT_EQ(b.frames_dropped, a.frames_dropped);
   EXPECT_EQ(b.other_devices, a.other_devices);
   EXPECT_EQ(b.igtl_unknown, a.igtl_unknown);

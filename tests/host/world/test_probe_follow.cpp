@@ -88,6 +88,34 @@ TEST(ProbeFollow, GoalFilterConvergesOnARampAndLeadsIt) {
   EXPECT_LT((f.update(Eigen::Vector3d(1, 2, 3), dt) - Eigen::Vector3d(1, 2, 3)).norm(), 1e-12);
 }
 
+// A late tracker thread: frames 1 ms apart among the 50 ms ones, each with 1 mm of noise. The
+// velocity estimate, and with it the led goal, must not jump.
+TEST(ProbeFollow, GoalFilterIgnoresTheNoiseOfBunchedFrames) {
+  GoalFilter f(0.35, 0.05, 0.15);
+  const Eigen::Vector3d v(10.0, 0.0, 0.0);  // mm/s
+  double t = 0.0;
+  for (int k = 0; k < 200; ++k, t += 0.05) f.update(v * t, 0.05);
+  const Eigen::Vector3d noise(0.0, 1.0, -1.0);  // mm
+  Eigen::Vector3d worst = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 20; ++k) {
+    const double dt = k % 2 == 0 ? 0.001 : 0.049;
+    t += dt;
+    const Eigen::Vector3d out = f.update(v * t + (k % 4 == 0 ? noise : -noise), dt);
+    const Eigen::Vector3d err = out - (v * t + 0.15 * v);
+    if (err.norm() > worst.norm()) worst = err;
+  }
+  std::printf("worst led-goal error with bunched frames: %.2f mm; speed %.1f mm/s\n", worst.norm(),
+              f.velocity().norm());
+  // With the unguarded gain β/dt = 50 /s a 2 mm residual adds 100 mm/s, 15 mm to the lead.
+  EXPECT_LT(worst.norm(), 4.0);
+  EXPECT_LT(f.velocity().norm(), 60.0);
+  // A velocity beyond the clamp is held at it (a jump of 10 m between two frames).
+  GoalFilter g(0.35, 0.5, 0.1, 0.02, 100.0);
+  g.update(Eigen::Vector3d::Zero(), 0.05);
+  g.update(Eigen::Vector3d(10'000.0, 0.0, 0.0), 0.05);
+  EXPECT_NEAR(g.velocity().norm(), 100.0, 1e-9);
+}
+
 TEST(ProbeFollow, SimulatedTrackerFitIsAsNoisyAsItsPoints) {
   FollowingOptions o;
   const FollowingScene scene = make_following_scene(Iso::Identity(), o);
