@@ -134,6 +134,9 @@ printf 'transforms:\n  - {from: Tracker, to: EndEffector, matrix: [1,0,0,0, 0,1,
   >"$dir/short.yaml"
 expect_exit_with "calibration without the phantom link" 1 "short.yaml" "$host" track follow \
   --key "$dir/k.key" --calibration "$dir/short.yaml"
+expect_exit_with "track follow on a port robot" 2 "without a port" "$host" track follow \
+  --key "$dir/k.key" --calibration "$dir/cal.yaml" \
+  --board "$here/../../boards/phantom_premium_1_5.yaml"
 expect_exit_with "following scene on a port robot" 1 "without a port" "$host" sim world \
   --scene following --ctl "$ctl" --key "$dir/k.key" \
   --board "$here/../../boards/phantom_premium_1_5.yaml" --duration 1

@@ -319,8 +319,9 @@ void JointController::step(std::int64_t now_ns, double dt_s, std::int64_t last_h
   }
   if (bus_homing_) step_bus_homing();
   const bool powered = mode_ != Mode::kOff && mode_ != Mode::kFault && mode_ != Mode::kEnabling;
-  // After a stall of the loop, position drives stood at the last setpoint: the motion goes on
-  // from it by a bounded step. Torque drives kept the last effort and moved: the whole gap.
+  // After a stall of the loop, position drives stood at the last setpoint: on an all-position
+  // board the motion goes on from it by a bounded step. Velocity and torque drives kept moving
+  // on the last command: the whole gap (kMaxStepPeriods).
   // dt_s > 0 here; beyond ~292 years it no longer fits in ns (and needs no precision).
   const std::int64_t dt_ns =
       dt_s < 9e9 ? std::llround(dt_s * 1e9) : std::int64_t{9'000'000'000'000'000'000};

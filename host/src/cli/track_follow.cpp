@@ -140,6 +140,11 @@ int run_track_follow(const TrackFollowOptions& opt) {
   const std::string board_path = opt.board.empty() ? SONOSERVO_ARM_BOARD : opt.board;
   fw::Board board;
   if (!fw::load_board(board_path, board, error)) return fail(error);
+  // The chain's goal is the robot probe's tool point; a port robot servos an instrument tip
+  // through its port instead (and its workspace bounds the wrist, not the tip).
+  if (board.port.enabled) {
+    return fail(board_path + ": probe following needs a robot without a port (use track live)", 2);
+  }
   fw::KinematicsStorage kin_storage;
   const fw::Kinematics* kin = fw::make_kinematics(board.kinematics, kin_storage);
   if (kin == nullptr) return fail(board_path + ": kinematics could not be built");
@@ -397,7 +402,8 @@ int run_track_follow(const TrackFollowOptions& opt) {
       // invalid, at the robot's tip) until the goal comes back inside.
       const bool inside = fw::contains(board.workspace, g);
       if (!inside) {
-        if (outside_goals++ == 0 || !was_outside) {
+        ++outside_goals;
+        if (!was_outside) {  // once per excursion
           std::printf(
               "track follow: goal (%.1f, %.1f, %.1f) mm is outside the board's workspace: "
               "the robot holds until it is back inside\n",
@@ -481,6 +487,9 @@ int run_track_follow(const TrackFollowOptions& opt) {
   frames.close();
   acq.join();
   if (log != nullptr) std::fclose(log);
+  // The last GOALs may still be in flight: let the controller take them before STOP, or one
+  // arriving in STOP's cycle is refused (commands are handled before goals).
+  s.wait_for([] { return false; }, 0.05);
   s.command(CommandCode::kStop);
   if (!opt.keep_enabled) s.command(CommandCode::kShutdown);
   const igtl::Counters& c = server ? server->counters() : client->counters();
